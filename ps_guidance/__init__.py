@@ -1,0 +1,1 @@
+"""ps_guidance: real-time Legendre pseudospectral guidance."""

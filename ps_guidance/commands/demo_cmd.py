@@ -1,0 +1,149 @@
+"""``ps-guidance demo``, ``bag-info``, ``bag-repair`` and ``ros-run``.
+
+``demo`` starts three real processes on loopback DDS — the bag recorder,
+guidance_node and sim_node — flies the scenario to its end, stops every child
+by PID, and prints the run summary and where the bag went.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))
+
+
+def register(sub) -> None:
+    demo = sub.add_parser("demo", help="closed-loop demo over DDS (sim_node + guidance_node), recorded to bags/")
+    demo.add_argument("--case", default="vertical-ascent", choices=["vertical-ascent"],
+                      help="scenario to fly (default: %(default)s)")
+    demo.add_argument("--realtime", type=float, metavar="SPEED", default=None,
+                      help="run in real time at SPEED x wall clock instead of lockstep")
+    demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
+    demo.add_argument("--timeout", type=float, default=900.0, help="wall-time limit of the whole run, s")
+    demo.add_argument("--json", action="store_true", help="print one JSON object (summary + bag) at the end")
+    demo.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
+    demo.set_defaults(func=run_demo)
+
+    info = sub.add_parser("bag-info", help="topics, types and message counts of a recorded bag")
+    info.add_argument("bag", type=Path)
+    info.set_defaults(func=run_bag_info)
+
+    repair = sub.add_parser("bag-repair", help="restore the summary of a bag whose recorder was killed")
+    repair.add_argument("bag", type=Path)
+    repair.set_defaults(func=run_bag_repair)
+
+    ros_run = sub.add_parser("ros-run", help="stand-in for `ros2 run PKG EXE` (same ament index lookup)")
+    ros_run.add_argument("package")
+    ros_run.add_argument("executable")
+    ros_run.add_argument("rest", nargs="*", help="arguments passed through (use -- before --ros-args)")
+    ros_run.set_defaults(func=run_ros_run)
+
+
+def run_demo(args) -> int:
+    from ps_guidance.ros.processes import (ManagedProcess, loopback_environment, private_domain_id,
+                                           python_module_argv, ros_args)
+
+    domain = int(os.environ["ROS_DOMAIN_ID"]) if "ROS_DOMAIN_ID" in os.environ else private_domain_id()
+    env = loopback_environment(domain)
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    bag = args.bag or DEFAULT_BAG_ROOT / f"{stamp}_{args.case}"
+    bag.parent.mkdir(parents=True, exist_ok=True)
+    logs = bag.parent / f".{bag.name}.logs"
+    logs.mkdir(exist_ok=True)
+    echo = None if (args.quiet or args.json) else (lambda line: print(line, flush=True))
+    say = (lambda text: print(text, file=sys.stderr, flush=True)) if args.json else (lambda t: print(t, flush=True))
+    say(f"demo: case {args.case}, {'lockstep' if args.realtime is None else f'real time x{args.realtime}'}, "
+        f"DDS domain {domain} on loopback, bag {bag}")
+
+    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2}
+    if args.realtime is not None:
+        sim_params.update(mode="realtime", speed=float(args.realtime))
+    children: list[ManagedProcess] = []
+    wall_start = time.monotonic()
+    try:
+        recorder = ManagedProcess("recorder", python_module_argv("ps_guidance.recording.recorder", "--output",
+                                                                   str(bag)), env, logs / "recorder.log", echo)
+        children.append(recorder)
+        recorder.wait_for_line("RECORDER_READY", 60.0)
+        guidance = ManagedProcess("guidance", python_module_argv("ps_guidance.ros.guidance_node",
+                                                                 *ros_args({})), env, logs / "guidance.log", echo)
+        children.append(guidance)
+        sim = ManagedProcess("sim", python_module_argv("sim_node.node", *ros_args(sim_params)), env,
+                             logs / "sim.log", echo)
+        children.append(sim)
+        line = sim.wait_for_line("SIM_SUMMARY", args.timeout)
+        summary = json.loads(line.split(" ", 1)[1])
+        sim.wait(10.0)
+    finally:
+        # Stop in reverse order so the recorder sees everything the nodes sent.
+        codes = {child.name: child.stop() for child in reversed(children)}
+    summary["bag"] = str(bag)
+    summary["demo_wall_time_s"] = time.monotonic() - wall_start
+    summary["exit_codes"] = codes
+    from ps_guidance.recording.bag import bag_is_complete
+    summary["bag_complete"] = bag_is_complete(bag)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print_summary(summary)
+    ok = summary.get("end") in ("apogee", "guidance cutoff", "time limit") and summary["bag_complete"]
+    return 0 if ok else 1
+
+
+def print_summary(summary: dict) -> None:
+    rows = [("end of run", summary.get("end")), ("final time, s", f"{summary.get('final_time_s', 0):.2f}"),
+            ("final altitude, km", f"{summary.get('final_altitude_km', 0):.3f}"),
+            ("final speed, km/s", f"{summary.get('final_speed_km_s', 0):.4f}"),
+            ("final mass fraction", f"{summary.get('final_mass_fraction', 0):.4f}"),
+            ("states published", summary.get("states_published")),
+            ("command timeouts", summary.get("command_timeouts")),
+            ("command status counts", summary.get("status_counts")),
+            ("wall time, s", f"{summary.get('demo_wall_time_s', 0):.1f}"),
+            ("bag", summary.get("bag"))]
+    width = max(len(r[0]) for r in rows)
+    print("\n".join(f"  {name:<{width}}  {value}" for name, value in rows))
+
+
+def run_bag_info(args) -> int:
+    import yaml
+
+    meta_path = args.bag / "metadata.yaml"
+    if not meta_path.is_file():
+        print(f"error: {meta_path} not found (is {args.bag} a bag directory?)", file=sys.stderr)
+        return 2
+    info = yaml.safe_load(meta_path.read_text())["rosbag2_bagfile_information"]
+    print(f"bag {args.bag}: {info['message_count']} messages, {info['duration']['nanoseconds'] / 1e9:.2f} s, "
+          f"storage {info['storage_identifier']}")
+    for t in info["topics_with_message_count"]:
+        print(f"  {t['topic_metadata']['name']:<22} {t['topic_metadata']['type']:<40} {t['message_count']}")
+    return 0
+
+
+def run_bag_repair(args) -> int:
+    from ps_guidance.recording.bag import repair_bag
+
+    kept = repair_bag(args.bag)
+    print(f"{args.bag}: complete already" if kept < 0 else f"{args.bag}: repaired, {kept} messages kept")
+    return 0
+
+
+def run_ros_run(args) -> int:
+    import subprocess
+
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+    os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+    try:
+        prefix = get_package_prefix(args.package)
+    except PackageNotFoundError:
+        print(f"Package not found: {args.package}", file=sys.stderr)
+        return 1
+    path = Path(prefix) / "lib" / args.package / args.executable
+    if not (path.is_file() and os.access(path, os.X_OK)):
+        print(f"No executable found: {path}", file=sys.stderr)
+        return 1
+    return subprocess.call([str(path), *args.rest])

@@ -1,0 +1,1 @@
+"""Real-time guidance (no ROS): measured state in, command and plan out."""

@@ -1,0 +1,1 @@
+"""sim_node: truth-dynamics simulator node for ps_guidance scenarios."""

@@ -1,0 +1,200 @@
+"""sim_node: integrates a truth model and closes the loop with guidance over DDS.
+
+Publishes ``/vehicle/state`` (ps_guidance_msgs/VehicleState) once per
+``cycle_s`` of simulated time and ``/clock`` (rosgraph_msgs/Clock) so nodes
+with ``use_sim_time`` follow simulated time. Applies the latest
+``/guidance/command`` thrust vector with a zero-order hold over the cycle and
+integrates with fixed RK4 steps of ``step_s``.
+
+Time modes:
+
+* ``lockstep`` (default; deterministic): after publishing state k the
+  simulation waits (at most ``command_timeout_s`` of wall time) for a command
+  whose ``state_sequence`` is k, then advances. A timeout is counted and the
+  previous command is held.
+* ``realtime``: simulated time advances at ``speed`` times wall time whatever
+  guidance does; its latency then matters, as in flight.
+
+At the end (scenario end condition, or a CUTOFF command) the run summary is
+printed as one JSON line (prefix ``SIM_SUMMARY``) and published on
+``/sim/summary`` (std_msgs/String, transient local).
+"""
+from __future__ import annotations
+
+import json
+import sys
+import threading
+import time
+
+import numpy as np
+
+from ps_guidance.ros.dds_guard import require_loopback
+from ps_guidance.ros.parameters import ParameterError, ParameterSpec
+from sim_node.scenarios import SCENARIOS, rk4_step
+
+SIM_PARAMETERS = (
+    ParameterSpec("scenario", str, "vertical_ascent", "truth model to integrate", choices=tuple(SCENARIOS)),
+    ParameterSpec("mode", str, "lockstep", "time mode", choices=("lockstep", "realtime")),
+    ParameterSpec("speed", float, 1.0, "realtime mode: simulated seconds per wall second", "", 0.01, 1000.0),
+    ParameterSpec("cycle_s", float, 0.5, "simulated time between published states", "s", 1e-3, 100.0),
+    ParameterSpec("step_s", float, 0.01, "RK4 integration step (<= cycle_s)", "s", 1e-5, 10.0),
+    ParameterSpec("t_final_s", float, 400.0, "time limit of the run", "s", 0.0),
+    ParameterSpec("command_timeout_s", float, 5.0, "lockstep: wall-time wait for a command per cycle", "s",
+                  0.01, 600.0),
+    ParameterSpec("startup_timeout_s", float, 20.0, "wall-time wait for guidance to appear", "s", 0.1, 600.0),
+    ParameterSpec("frame_id", str, "eci", "inertial frame id stamped on states"),
+    ParameterSpec("min_state_subscribers", int, 1, "start only when this many subscribers (guidance, "
+                  "recorder, ...) listen to /vehicle/state", "", 1, 100),
+)
+
+
+def main(args: list[str] | None = None) -> int:
+    require_loopback()
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+    from ps_guidance_msgs.msg import GuidanceCommand, VehicleState
+
+    from ps_guidance.ros import parameters
+    from ps_guidance.ros.conversions import seconds_to_time
+
+    class SimNode(Node):
+        def __init__(self):
+            super().__init__("sim_node")
+            self.params = parameters.declare(self, SIM_PARAMETERS)
+            if self.params["step_s"] > self.params["cycle_s"]:
+                raise ParameterError("step_s must not exceed cycle_s")
+            scenario_class = SCENARIOS[self.params["scenario"]]
+            self.scenario = scenario_class(t_final_s=self.params["t_final_s"])
+            self.state_pub = self.create_publisher(VehicleState, "/vehicle/state", 10)
+            self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self.summary_pub = self.create_publisher(String, "/sim/summary", latched)
+            self.command_sub = self.create_subscription(GuidanceCommand, "/guidance/command", self._on_command, 50)
+            self.cond = threading.Condition()
+            self.latest_command: GuidanceCommand | None = None
+
+        def _on_command(self, msg: GuidanceCommand):
+            with self.cond:
+                self.latest_command = msg
+                self.cond.notify_all()
+
+        def wait_for_command(self, sequence: int, timeout_s: float) -> GuidanceCommand | None:
+            deadline = time.monotonic() + timeout_s
+            with self.cond:
+                while True:
+                    cmd = self.latest_command
+                    if cmd is not None and cmd.state_sequence >= sequence:
+                        return cmd
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0 or not rclpy.ok():
+                        return None
+                    self.cond.wait(remaining)
+
+        def publish_state(self, t: float, x: np.ndarray, sequence: int):
+            stamp = seconds_to_time(t)
+            clock = Clock()
+            clock.clock = stamp
+            self.clock_pub.publish(clock)
+            msg = VehicleState()
+            msg.header.stamp, msg.header.frame_id = stamp, self.params["frame_id"]
+            msg.sequence, msg.mission_time = sequence, t
+            msg.position.x, msg.position.y, msg.position.z = (float(v) for v in x[0:3])
+            msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(v) for v in x[3:6])
+            msg.mass = float(x[6])
+            self.state_pub.publish(msg)
+
+        def run(self) -> dict:
+            p = self.params
+            log = self.get_logger()
+            # Wait (bounded) until guidance listens, so the first state is not lost.
+            deadline = time.monotonic() + p["startup_timeout_s"]
+            while (self.state_pub.get_subscription_count() < p["min_state_subscribers"]
+                   or self.command_sub.get_publisher_count() == 0):
+                if time.monotonic() > deadline:
+                    raise TimeoutError(
+                        f"guidance did not appear within {p['startup_timeout_s']} s (state subscribers: "
+                        f"{self.state_pub.get_subscription_count()} of {p['min_state_subscribers']}, command "
+                        f"publishers: {self.command_sub.get_publisher_count()})")
+                time.sleep(0.05)
+            time.sleep(0.3)   # let the reverse direction of discovery settle too
+            t, x, sequence = 0.0, self.scenario.initial_state(), 0
+            thrust_vector, burnt_out = np.zeros(3), False
+            timeouts, statuses = 0, {}
+            wall_start = time.monotonic()
+            next_report = 0.0
+            end = None
+            n_steps = max(1, int(round(p["cycle_s"] / p["step_s"])))
+            h = p["cycle_s"] / n_steps
+            while end is None and rclpy.ok():
+                sequence += 1
+                self.publish_state(t, x, sequence)
+                if p["mode"] == "lockstep":
+                    cmd = self.wait_for_command(sequence, p["command_timeout_s"])
+                    if cmd is None:
+                        timeouts += 1
+                        log.warning(f"no command for state {sequence} within {p['command_timeout_s']} s",
+                                    throttle_duration_sec=2.0)
+                else:
+                    target_wall = wall_start + (t + p["cycle_s"]) / p["speed"]
+                    time.sleep(max(0.0, target_wall - time.monotonic()))
+                    cmd = self.latest_command
+                if cmd is not None:
+                    thrust_vector = np.array([cmd.thrust_vector.x, cmd.thrust_vector.y, cmd.thrust_vector.z])
+                    statuses[cmd.status] = statuses.get(cmd.status, 0) + 1
+                    if cmd.status == GuidanceCommand.STATUS_CUTOFF:
+                        end = "guidance cutoff"
+                        break
+                for _ in range(n_steps):
+                    x = rk4_step(self.scenario.derivative, t, x, thrust_vector, h)
+                    t += h
+                burnt_out = burnt_out or x[6] <= self.scenario.dry_mass_kg
+                end = self.scenario.end_reason(t, x, burnt_out)
+                if t >= next_report:
+                    alt_km = (np.linalg.norm(x[0:3]) - 6_378_137.0) / 1e3
+                    log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
+                             f"m={x[6]:8.1f} kg")
+                    next_report = t + 10.0
+            self.publish_state(t, x, sequence + 1)
+            summary = {"scenario": p["scenario"], "mode": p["mode"], "end": end or "shutdown",
+                       "states_published": sequence + 1, "command_timeouts": timeouts,
+                       "status_counts": {str(k): v for k, v in sorted(statuses.items())},
+                       "wall_time_s": time.monotonic() - wall_start, **self.scenario.summary(t, x)}
+            self.summary_pub.publish(String(data=json.dumps(summary)))
+            return summary
+
+    rclpy.init(args=args if args is not None else sys.argv)
+    try:
+        node = SimNode()
+    except ParameterError as exc:
+        print(f"sim_node: {exc}", file=sys.stderr)
+        rclpy.shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    code = 0
+    try:
+        summary = node.run()
+        print("SIM_SUMMARY " + json.dumps(summary), flush=True)
+        time.sleep(0.5)   # let the latched summary and last state reach late subscribers
+    except TimeoutError as exc:
+        print(f"sim_node: {exc}", file=sys.stderr)
+        code = 3
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=5.0)
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
