@@ -123,7 +123,7 @@ def main(args: list[str] | None = None) -> int:
             time.sleep(0.3)   # let the reverse direction of discovery settle too
             t, x, sequence = 0.0, self.scenario.initial_state(), 0
             thrust_vector, burnt_out = np.zeros(3), False
-            timeouts, statuses = 0, {}
+            timeouts, statuses, cycles = 0, {}, 0
             wall_start = time.monotonic()
             next_report = 0.0
             end = None
@@ -148,9 +148,11 @@ def main(args: list[str] | None = None) -> int:
                     if cmd.status == GuidanceCommand.STATUS_CUTOFF:
                         end = "guidance cutoff"
                         break
-                for _ in range(n_steps):
-                    x = rk4_step(self.scenario.derivative, t, x, thrust_vector, h)
-                    t += h
+                t_cycle_start = t
+                for i in range(n_steps):
+                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, thrust_vector, h)
+                cycles += 1
+                t = cycles * p["cycle_s"]      # no drift from summing steps: cycle k is at exactly k * cycle_s
                 burnt_out = burnt_out or x[6] <= self.scenario.dry_mass_kg
                 end = self.scenario.end_reason(t, x, burnt_out)
                 if t >= next_report:

@@ -45,7 +45,7 @@ class VerticalAscent:
     def end_reason(self, t: float, x: np.ndarray, burnt_out: bool) -> str | None:
         r, v = x[0:3], x[3:6]
         altitude = np.linalg.norm(r) - R_EARTH
-        if t >= self.t_final_s:
+        if t >= self.t_final_s - 1e-9:
             return "time limit"
         if t > 1.0 and altitude < 0.0:
             return "ground impact"

@@ -70,7 +70,7 @@ def run_demo(args) -> int:
         children.append(recorder)
         recorder.wait_for_line("RECORDER_READY", 60.0)
         guidance = ManagedProcess("guidance", python_module_argv("ps_guidance.ros.guidance_node",
-                                                                 *ros_args({})), env, logs / "guidance.log", echo)
+                                                                 *ros_args({"use_sim_time": True})), env, logs / "guidance.log", echo)
         children.append(guidance)
         sim = ManagedProcess("sim", python_module_argv("sim_node.node", *ros_args(sim_params)), env,
                              logs / "sim.log", echo)

@@ -267,10 +267,12 @@ class UsStandardAtmosphere1976:
 
 
 def smooth_atmosphere_grid() -> np.ndarray:
-    """Altitude knots [m] of :class:`SmoothAtmosphere`: 250 m from -2 km to 86 km (dense where the exact
-    model has layer-boundary kinks in T and in d ln rho/dh), 500 m to 130 km, 2 km to 300 km, 10 km to
-    1000 km."""
-    return np.unique(np.concatenate([
+    """Altitude knots [m] of :class:`SmoothAtmosphere`: 250 m from -2 km to 86 km, refined to 50 m within
+    1.5 km of each layer boundary (where the exact model has kinks in T and in d ln rho/dh, which an
+    interpolating spline smooths over a few knots), 500 m to 130 km, 2 km to 300 km, 10 km to 1000 km."""
+    layer_bases = [USSA_R0 * h / (USSA_R0 - h) for h in _LAYER_BASE_H[1:]] + [LOWER_TOP_ALTITUDE]
+    near_kinks = [np.arange(z - 1_500.0, z + 1_500.0, 50.0) for z in layer_bases]
+    return np.unique(np.concatenate(near_kinks + [
         np.arange(-2_000.0, 86_000.0, 250.0),
         np.arange(86_000.0, 130_000.0, 500.0),
         np.arange(130_000.0, 300_000.0, 2_000.0),
@@ -288,7 +290,8 @@ class SmoothAtmosphere:
     joints; IPOPT iterates may stray there), and a is held at its end values.
 
     Accuracy against :class:`UsStandardAtmosphere1976` (tests/models/test_atmosphere.py measures it):
-    density and pressure within 0.3 % and speed of sound within 0.05 % from 0 to 1000 km.
+    max relative error 1.8e-4 in density (at the 11 km tropopause kink), 8.3e-5 in pressure, 9.1e-5 in
+    speed of sound, 0-1000 km.
 
     Calls accept CasADi symbols (returns expressions; 1 x N rows are mapped elementwise) or numbers/arrays
     (returns numpy values).

@@ -14,8 +14,8 @@ from ps_guidance.realtime.types import Command, CommandStatus, MeasuredState, Pl
 
 
 def seconds_to_time(seconds: float) -> Time:
-    whole = int(np.floor(seconds))
-    return Time(sec=whole, nanosec=int(round((seconds - whole) * 1e9)) % 1_000_000_000)
+    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)   # carry: 0.9999999999 s -> 1 s
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def time_to_seconds(stamp: Time) -> float:

@@ -38,7 +38,8 @@ class ClosureReport:
     residual_after: float
 
 
-def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000):
+def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, candidate_rtol: float = 1e-3,
+                  kkt_tolerance: float = 1e-6):
     """Return (corrected lam_g, ClosureReport). ``jac_g`` is the nlpsol's ``nlp_jac_g`` Function."""
     n_g = lam_g.size
     if n_g == 0 or x.size > max_size:
@@ -102,16 +103,32 @@ def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000):
 
     active_jacobian = jacobian[np.ix_(active_rows, np.nonzero(free_columns)[0])]
     if active_jacobian.shape[1] == 0:
-        null_basis = np.eye(active_rows.size)
+        candidates, singular_of = np.eye(active_rows.size), np.zeros(active_rows.size)
     else:
         u, singular, _ = np.linalg.svd(active_jacobian, full_matrices=True)
-        rank = int(np.sum(singular > 1e-9 * (singular[0] if singular.size else 1.0)))
-        null_basis = u[:, rank:]
-    if null_basis.shape[1] == 0:
-        return lam_g, ClosureReport(0, residual_before, residual_before)
-    coefficients, *_ = np.linalg.lstsq(closure @ null_basis, rhs - closure @ nu, rcond=None)
-    nu = nu + null_basis @ coefficients
+        singular_of = np.concatenate([singular, np.zeros(u.shape[1] - singular.size)])
+        # Candidates: left singular vectors with s < candidate_rtol·s_max. At a converged (not exact)
+        # optimum a degenerate direction only has a small singular value (Garg, N = 20: 1e-7·s_max,
+        # next 1e-2), so machine-precision rank tests miss it.
+        keep = singular_of < candidate_rtol * (singular[0] if singular.size else 1.0)
+        candidates, singular_of = u[:, keep], singular_of[keep]
+    # Accept the correction only if it keeps the Lagrangian stationary: the change of the KKT residual,
+    # |Jᵀ Δν| on the free variables, must stay below kkt_tolerance·(1 + |ν|); else drop the candidate
+    # with the largest singular value and retry.
+    order = np.argsort(singular_of)
+    candidates = candidates[:, order]
+    nu_corrected = nu
+    while candidates.shape[1] > 0:
+        coefficients, *_ = np.linalg.lstsq(closure @ candidates, rhs - closure @ nu, rcond=None)
+        delta = candidates @ coefficients
+        stationarity_change = np.max(np.abs(active_jacobian.T @ delta)) if active_jacobian.size else 0.0
+        if stationarity_change <= kkt_tolerance * (1.0 + np.max(np.abs(nu))):
+            nu_corrected = nu + delta
+            break
+        candidates = candidates[:, :-1]
+    dimension = candidates.shape[1]
+    nu = nu_corrected
     corrected = lam_g.copy()
     corrected[active_rows] = nu
     residual_after = float(np.max(np.abs(closure @ nu - rhs)))
-    return corrected, ClosureReport(null_basis.shape[1], residual_before, residual_after)
+    return corrected, ClosureReport(dimension, residual_before, residual_after)

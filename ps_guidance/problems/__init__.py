@@ -1,0 +1,83 @@
+"""Named benchmark problems. Each module has ``setup(...) -> Problem`` and its reference value with
+units and source; :data:`REGISTRY` maps names to entries so the CLI, tests and benches share them."""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+from ps_guidance.ocp import Problem
+from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions
+
+
+@dataclass(frozen=True)
+class ProblemEntry:
+    """A registered problem: module path, default mesh and transcription options, reference value.
+
+    ``default_points`` is N (LGL points, thesis convention) per segment: one int for every phase or a
+    {phase: N} mapping.
+    """
+
+    name: str
+    module: str
+    default_points: int | tuple = 20
+    default_segments: int = 1
+    continuous_controls: bool = True
+    second_order: bool = False
+
+    def mesh(self, problem: Problem, points: int | None = None, segments: int | None = None) -> Mesh:
+        """Default mesh, or ``segments`` × ``points`` per phase when given."""
+        segments = segments or self.default_segments
+        if points is not None:
+            return Mesh.uniform(problem, points, segments)
+        per_phase = dict(self.default_points) if isinstance(self.default_points, tuple) else {}
+        return Mesh(tuple((p.name, PhaseMesh.uniform(per_phase.get(p.name, self.default_points
+                                                                  if isinstance(self.default_points, int) else 20),
+                                                    segments)) for p in problem.phases))
+
+    def transcription_options(self, **overrides) -> TranscriptionOptions:
+        values = dict(continuous_controls=self.continuous_controls, second_order=self.second_order)
+        values.update(overrides)
+        return TranscriptionOptions(**values)
+
+    def load(self):
+        return importlib.import_module(self.module)
+
+    def setup(self, **kwargs) -> Problem:
+        return self.load().setup(**kwargs)
+
+    @property
+    def description(self) -> str:
+        return self.load().DESCRIPTION
+
+    @property
+    def reference(self) -> tuple[float | None, str, str]:
+        """(value, units, source) of the published or analytic optimum, if any."""
+        module = self.load()
+        return (getattr(module, "REFERENCE_VALUE", None), getattr(module, "REFERENCE_UNITS", "-"),
+                getattr(module, "REFERENCE_SOURCE", ""))
+
+
+REGISTRY: dict[str, ProblemEntry] = {entry.name: entry for entry in (
+    ProblemEntry("double_integrator", "ps_guidance.problems.double_integrator", 10, 2, continuous_controls=False),
+    ProblemEntry("brachistochrone", "ps_guidance.problems.brachistochrone", 20),
+    ProblemEntry("bryson_denham", "ps_guidance.problems.bryson_denham", 20, 3),
+    ProblemEntry("goddard_cops", "ps_guidance.problems.goddard_cops", 40),
+    ProblemEntry("orbit_raising", "ps_guidance.problems.orbit_raising", 20, 4),
+    ProblemEntry("costate_test", "ps_guidance.problems.costate_test", 20),
+    ProblemEntry("garg_costate", "ps_guidance.problems.garg_costate", 20),
+    ProblemEntry("goddard_two_stage", "ps_guidance.problems.goddard_two_stage", (("stage1", 20), ("stage2", 30))),
+)}
+
+
+def get(name: str) -> ProblemEntry:
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        raise KeyError(f"unknown problem {name!r}; known: {', '.join(sorted(REGISTRY))}") from None
+
+
+def names() -> list[str]:
+    return list(REGISTRY)
+
+
+__all__ = ["REGISTRY", "ProblemEntry", "get", "names"]

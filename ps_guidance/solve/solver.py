@@ -1,0 +1,429 @@
+"""IPOPT built once, solved many times: cold and warm solver instances, bound/parameter updates,
+per-solve iteration and wall-time limits, structured results.
+
+Why two nlpsol instances: IPOPT options are fixed when an nlpsol is created, and the warm-start options
+that make re-solves fast (``warm_start_init_point yes``, ``mu_init 1e-7``, all pushes 1e-9; see
+``shared/notes/casadi-ipopt-baseline.md`` §3) hurt a cold start. The expensive part of building, the
+derivative functions (∇f, ∂g/∂x, ∇²L), is generated once by the cold instance and handed to the warm one.
+
+Per-solve limits use an IPOPT iteration callback (checked once per iteration), since IPOPT's own
+``max_iter``/``max_wall_time`` cannot change after creation. A limit hit returns the current iterate
+with status MAX_ITER or TIME_LIMIT.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import casadi as ca
+import numpy as np
+
+from ps_guidance.lgl import lgl_basis
+from ps_guidance.solve.costates import apply_closure
+from ps_guidance.solve.solution import Guess, NLPVectors, PhaseSolution, Segment, Solution
+from ps_guidance.solve.status import SolveStatus, status_from_ipopt
+from ps_guidance.transcription import TranscribedProblem
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Cold-start IPOPT settings. ``ipopt`` adds or overrides raw IPOPT options."""
+
+    tol: float = 1e-8
+    acceptable_tol: float = 1e-6
+    acceptable_iter: int = 15
+    max_iter: int = 3000
+    linear_solver: str = "mumps"
+    # MUMPS ordering: 0 AMD (default here), 5 METIS, 6 QAMD, 7 auto (IPOPT default). AMD gave
+    # 26 instead of 42 iterations on COPS Goddard N = 40 and avoids the METIS blow-up at N = 80
+    # (baseline note §2); None leaves IPOPT's choice.
+    mumps_pivot_order: int | None = 0
+    print_level: int = 0
+    ipopt: Mapping[str, object] = field(default_factory=dict)
+
+    def to_casadi(self) -> dict:
+        options = {
+            "print_time": False,
+            "ipopt.sb": "yes",
+            "ipopt.print_level": self.print_level,
+            "ipopt.tol": self.tol,
+            "ipopt.acceptable_tol": self.acceptable_tol,
+            "ipopt.acceptable_iter": self.acceptable_iter,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.linear_solver": self.linear_solver,
+        }
+        if self.mumps_pivot_order is not None:
+            options["ipopt.mumps_pivot_order"] = self.mumps_pivot_order
+        options.update({k if k.startswith("ipopt.") else f"ipopt.{k}": v for k, v in self.ipopt.items()})
+        return options
+
+
+@dataclass(frozen=True)
+class WarmStartOptions:
+    """Warm-start IPOPT settings (baseline note §3). ``early_exit`` adds tol 1e-6, acceptable_tol 1e-4,
+    acceptable_iter 1: the real-time setting (moves J by ~1e-5 on Goddard/orbit raising)."""
+
+    mu_init: float = 1e-7
+    push: float = 1e-9
+    early_exit: bool = False
+    tol: float = 1e-8
+    ipopt: Mapping[str, object] = field(default_factory=dict)
+
+    @classmethod
+    def real_time(cls) -> "WarmStartOptions":
+        return cls(early_exit=True)
+
+    def to_casadi(self, base: SolverOptions) -> dict:
+        options = base.to_casadi()
+        options.update({
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": self.mu_init,
+            "ipopt.warm_start_bound_push": self.push,
+            "ipopt.warm_start_bound_frac": self.push,
+            "ipopt.warm_start_slack_bound_push": self.push,
+            "ipopt.warm_start_slack_bound_frac": self.push,
+            "ipopt.warm_start_mult_bound_push": self.push,
+            "ipopt.tol": self.tol,
+        })
+        if self.early_exit:
+            options.update({"ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 1})
+        options.update({k if k.startswith("ipopt.") else f"ipopt.{k}": v for k, v in self.ipopt.items()})
+        return options
+
+
+class _LimitCallback(ca.Callback):
+    """IPOPT iteration callback enforcing per-solve iteration and wall-time limits."""
+
+    def __init__(self, n_x: int, n_g: int, n_p: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": n_x, "f": 1, "g": n_g, "lam_x": n_x, "lam_g": n_g, "lam_p": n_p, "p": n_p}
+        self.max_iter: int | None = None
+        self.deadline: float | None = None
+        self.calls = 0
+        self.stop_reason: SolveStatus | None = None
+        self.construct("iteration_limits", {})
+
+    def reset(self, max_iter: int | None, max_wall_time: float | None) -> None:
+        self.max_iter = max_iter
+        self.deadline = None if max_wall_time is None else time.perf_counter() + max_wall_time
+        self.calls = 0
+        self.stop_reason = None
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self._sizes.get(ca.nlpsol_out(i), 0), 1)
+
+    def eval(self, arg):
+        # Called at iteration 0 too, so ``calls - 1`` iterations are complete.
+        self.calls += 1
+        if self.max_iter is not None and self.calls - 1 >= self.max_iter:
+            self.stop_reason = SolveStatus.MAX_ITER
+            return [1]
+        if self.deadline is not None and time.perf_counter() >= self.deadline:
+            self.stop_reason = SolveStatus.TIME_LIMIT
+            return [1]
+        return [0]
+
+
+class Solver:
+    """A transcribed problem with its IPOPT instances, built once.
+
+    Typical real-time use::
+
+        solver = Solver(transcribe(problem, mesh))
+        plan = solver.solve()                                  # cold
+        solver.fix_initial_state("ascent", measured_state)     # lbx = ubx on the first node
+        solver.set_time("ascent", t0=now)
+        plan = solver.solve(plan, max_wall_time=0.05)          # primal-dual warm start
+    """
+
+    def __init__(self, transcribed: TranscribedProblem, options: SolverOptions | None = None,
+                 warm_options: WarmStartOptions | None = None):
+        started = time.perf_counter()
+        self.transcribed = transcribed
+        self.options = options or SolverOptions()
+        self.warm_options = warm_options or WarmStartOptions()
+        tp = transcribed
+        self._callback = _LimitCallback(tp.n_variables, tp.n_constraints, tp.nlp["p"].numel())
+        cold = self.options.to_casadi()
+        cold["iteration_callback"] = self._callback
+        self._cold = ca.nlpsol(f"{tp.problem.name}_cold", "ipopt", tp.nlp, cold)
+        shared = {name: self._cold.get_function(f"nlp_{name}") for name in ("hess_l", "jac_g", "grad_f")}
+        warm = self.warm_options.to_casadi(self.options)
+        warm.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
+                     "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
+        self._warm = ca.nlpsol(f"{tp.problem.name}_warm", "ipopt", tp.nlp, warm)
+        self._jac_g = shared["jac_g"]
+        self._g_function = self._cold.get_function("nlp_g")
+        self.nlpsol_build_time_s = time.perf_counter() - started
+        self.reset_bounds()
+
+    @property
+    def build_time_s(self) -> float:
+        """Transcription (Python + SX graph) plus both nlpsol instances."""
+        return self.transcribed.build_time_s + self.nlpsol_build_time_s
+
+    # ---- bounds and parameters (changed between solves, nothing rebuilt) -----------------------
+    def reset_bounds(self) -> None:
+        """Back to the bounds and parameter values the problem was built with."""
+        tp = self.transcribed
+        self.lbx, self.ubx = tp.lbx.copy(), tp.ubx.copy()
+        self.lbg, self.ubg = tp.lbg.copy(), tp.ubg.copy()
+        self.parameter_values = tp.parameter_values.copy()
+
+    def _state_slot(self, phase: str, name: str, node: int):
+        """('x', index, scale, shift) or ('g', row, scale, shift) holding a state's node value."""
+        layout = self.transcribed.layouts[phase]
+        j = layout.state_names.index(name)
+        scale, shift = layout.state_scale[j], layout.state_shift[j]
+        column = layout.state_index[node, j]
+        if column >= 0:
+            return "x", int(column), scale, shift
+        return "g", int(layout.d2_velocity_rows[name][node]), scale, shift
+
+    def set_state_bounds(self, phase: str, name: str, lower: float, upper: float, *, where: str = "all") -> None:
+        """Bounds of a state at ``where`` = "initial", "final", "interior" or "all" nodes."""
+        n_nodes = self.transcribed.layouts[phase].mesh.n_state_nodes
+        nodes = {"initial": [0], "final": [n_nodes - 1], "interior": range(1, n_nodes - 1),
+                 "all": range(n_nodes)}[where]
+        for node in nodes:
+            kind, index, scale, shift = self._state_slot(phase, name, node)
+            low, up = (self.lbx, self.ubx) if kind == "x" else (self.lbg, self.ubg)
+            low[index], up[index] = (lower - shift) / scale, (upper - shift) / scale
+
+    def fix_initial_state(self, phase: str, values: Mapping[str, float]) -> None:
+        """x(t0) = values through lbx = ubx (IPOPT removes fixed variables: no rebuild, no extra rows)."""
+        for name, value in values.items():
+            self.set_state_bounds(phase, name, float(value), float(value), where="initial")
+
+    def set_time(self, phase: str, *, t0=None, tf=None) -> None:
+        """Fix (float) or bound ((lower, upper)) the phase's initial and/or final time."""
+        layout = self.transcribed.layouts[phase]
+        for spec, index in ((t0, layout.t0_index), (tf, layout.tf_index)):
+            if spec is None:
+                continue
+            lower, upper = (spec, spec) if np.isscalar(spec) else spec
+            self.lbx[index], self.ubx[index] = lower / layout.time_scale, upper / layout.time_scale
+
+    def set_parameter(self, name: str, value: float) -> None:
+        """Set a runtime parameter for the next solves."""
+        self.parameter_values[self.transcribed.runtime_index[name]] = float(value)
+
+    def set_boundary_bounds(self, name: str, lower: float, upper: float) -> None:
+        """Change a boundary constraint's bounds (e.g. a target), in physical units."""
+        tp = self.transcribed
+        constraint = next(c for c in tp.problem.boundary_constraints if c.name == name)
+        scale = constraint.resolved_scale()
+        row = tp.boundary_rows[name]
+        self.lbg[row], self.ubg[row] = lower / scale, upper / scale
+
+    # ---- solving -------------------------------------------------------------------------------
+    def solve(self, guess: Solution | Guess | None = None, *, warm: bool | None = None,
+              max_iter: int | None = None, max_wall_time: float | None = None,
+              costates: bool = True) -> Solution:
+        """Solve with the current bounds/parameters.
+
+        guess : None (the problem's own guess), a previous :class:`Solution` (same NLP: its raw
+            primal and dual vectors are reused as they are; other mesh: resampled), or a :class:`Guess`.
+        warm : use the warm-start instance with primal+dual values (default: whenever duals exist).
+        max_iter, max_wall_time : per-solve limits (seconds, checked each iteration).
+        costates : compute costates with the closure step and the Hamiltonian (skip in tight loops).
+        """
+        tp = self.transcribed
+        x0, lam_x0, lam_g0 = tp.x0, None, None
+        if isinstance(guess, Solution) and guess.nlp.layout_key == tp.layout_key:
+            x0, lam_x0, lam_g0 = guess.nlp.x, guess.nlp.lam_x, guess.nlp.lam_g
+        elif guess is not None:
+            if isinstance(guess, Solution):
+                guess = guess.resample(tp.mesh)
+            x0, lam_x0, lam_g0 = pack_guess(tp, guess)
+        use_warm = (lam_g0 is not None) if warm is None else bool(warm and lam_g0 is not None)
+        arguments = dict(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg, p=self.parameter_values)
+        if use_warm:
+            arguments.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        solver = self._warm if use_warm else self._cold
+        self._callback.reset(max_iter, max_wall_time)
+        started = time.perf_counter()
+        result = solver(**arguments)
+        elapsed = time.perf_counter() - started
+        stats = solver.stats()
+        return self._extract(result, stats, elapsed, use_warm, costates)
+
+    def _extract(self, result, stats, elapsed: float, warm: bool, costates: bool) -> Solution:
+        tp = self.transcribed
+        problem = tp.problem
+        x = np.asarray(result["x"]).ravel()
+        lam_x = np.asarray(result["lam_x"]).ravel()
+        lam_g = np.asarray(result["lam_g"]).ravel()
+        g = np.asarray(result["g"]).ravel()
+        p = self.parameter_values.copy()
+        status = status_from_ipopt(stats["return_status"], self._callback.stop_reason)
+        iterations = int(stats.get("iter_count", max(self._callback.calls - 1, 0)))
+
+        mayer, lagrange = tp.objective_parts(x, p)
+        objective = float(mayer) + float(np.sum(np.asarray(lagrange)))
+        defect_mask = tp.row_kinds == 0
+        max_defect = float(np.max(np.abs(g[defect_mask]))) if np.any(defect_mask) else 0.0
+        violation = 0.0
+        if g.size:
+            violation = max(violation, float(np.max(np.maximum(self.lbg - g, g - self.ubg).clip(min=0.0))))
+        violation = max(violation, float(np.max(np.maximum(self.lbx - x, x - self.ubx).clip(min=0.0))))
+
+        lam_g_costate = lam_g
+        if costates and status.success:
+            lam_g_costate, _ = apply_closure(tp, x, p, lam_x, lam_g, self._jac_g)
+
+        trajectory = tp.trajectory(x, p)
+        p_all = tp.parameter_vector_all(x, p)
+        phases = []
+        for number, phase in enumerate(problem.phases):
+            t0, tf, X, U = (np.asarray(v) for v in trajectory[4 * number:4 * number + 4])
+            phases.append(_phase_solution(tp, phase, t0.item(), tf.item(), X, U, x, lam_x, lam_g,
+                                          lam_g_costate, p_all, costates))
+        static = {name: float(tp.w_shift[i] + tp.w_scale[i] * x[i]) for name, i in tp.static_index.items()}
+        runtime = {rp.name: float(p[i]) for i, rp in enumerate(problem.runtime_parameters)}
+        multipliers = {name: float(lam_g[row]) for name, row in tp.boundary_rows.items()}
+        multipliers.update({f"link:{a}->{b}:{name}": float(lam_g[row]) for a, b, name, row in tp.link_rows})
+        return Solution(
+            problem_name=problem.name, status=status, return_status=stats["return_status"],
+            objective=objective, iterations=iterations, solve_time_s=elapsed, max_defect=max_defect,
+            max_violation=violation, warm_started=warm, phases=tuple(phases), static_parameters=static,
+            runtime_parameters=runtime, boundary_multipliers=multipliers,
+            nlp=NLPVectors(x=x, lam_x=lam_x, lam_g=lam_g, g=g, layout_key=tp.layout_key), mesh=tp.mesh)
+
+
+def _quadrature_weights(layout, duration: float):
+    """h_k w_i on the collocation grid, and its sums on the distinct state nodes and control nodes
+    (a shared knot node carries both segments' weights)."""
+    mesh = layout.mesh
+    collocation = np.concatenate([
+        0.5 * (mesh.breaks[k + 1] - mesh.breaks[k]) * duration * lgl_basis(n).weights
+        for k, n in enumerate(mesh.points)])
+    state_nodes = np.zeros(mesh.n_state_nodes)
+    np.add.at(state_nodes, mesh.state_node_of_collocation(), collocation)
+    control_nodes = np.zeros(layout.n_control_nodes)
+    np.add.at(control_nodes, layout.control_on_collocation, collocation)
+    return collocation, state_nodes, control_nodes
+
+
+def _phase_solution(tp, phase, t0, tf, X, U, x, lam_x, lam_g, lam_g_costate, p_all, costates) -> PhaseSolution:
+    layout = tp.layouts[phase.name]
+    mesh = layout.mesh
+    sign, s_J = tp.problem.sign, tp.objective_scale
+    on_state = mesh.state_node_of_collocation()
+    on_control = layout.control_on_collocation
+    time_grid = t0 + (tf - t0) * mesh.collocation_fractions
+    states = {n: X[j, on_state] for j, n in enumerate(layout.state_names)}
+    controls = {n: U[j, on_control] for j, n in enumerate(layout.control_names)}
+    n_coll = time_grid.size
+    segments, starts = [], np.concatenate([[0], np.cumsum(mesh.points)])
+    for k, n in enumerate(mesh.points):
+        segments.append(Segment(int(starts[k]), int(starts[k + 1]), int(n),
+                                t0 + mesh.breaks[k] * (tf - t0), t0 + mesh.breaks[k + 1] * (tf - t0)))
+    weights = np.concatenate([lgl_basis(n).weights for n in mesh.points])
+    _, q_state, q_control = _quadrature_weights(layout, tf - t0)
+
+    # Scaled costates per (segment, node): λ̃ = -ν / w.
+    def scaled_costates(multipliers):
+        out = {}
+        for j, name in enumerate(layout.state_names):
+            rows = np.concatenate([r[:, j] for r in layout.defect_rows])
+            out[name] = np.where(rows >= 0, -multipliers[np.maximum(rows, 0)] / weights, np.nan)
+        return out
+
+    densities = {f"defect:{n}": np.nan_to_num(v) for n, v in scaled_costates(lam_g).items()}
+    for j, name in enumerate(layout.path_names):
+        densities[f"path:{name}"] = (lam_g[layout.path_rows[:, j]] / q_control)[on_control]
+    for j, name in enumerate(layout.state_names):
+        columns = layout.state_index[:, j]
+        values = np.where(columns >= 0, lam_x[np.maximum(columns, 0)], 0.0) / q_state
+        densities[f"bound:{name}"] = values[on_state]
+    for j, name in enumerate(layout.control_names):
+        densities[f"bound:{name}"] = (lam_x[layout.control_index[:, j]] / q_control)[on_control]
+
+    costate_values, hamiltonian, path_multipliers = {}, np.full(n_coll, np.nan), {}
+    if costates:
+        scaled = scaled_costates(lam_g_costate)
+        costate_values = {n: scaled[n] * s_J / layout.state_scale[j] for j, n in enumerate(layout.state_names)}
+        Xc = np.vstack([states[n] for n in layout.state_names])
+        Uc = np.vstack([controls[n] for n in layout.control_names]) if controls else np.zeros((0, n_coll))
+        P = np.repeat(p_all.reshape(-1, 1), n_coll, axis=1)
+        F = np.asarray(tp.dynamics[phase.name].map(n_coll)(time_grid.reshape(1, -1), Xc, Uc, P))
+        L = (np.asarray(tp.lagrange[phase.name].map(n_coll)(time_grid.reshape(1, -1), Xc, Uc, P)).ravel()
+             if tp.lagrange[phase.name] is not None else np.zeros(n_coll))
+        Lam = np.vstack([costate_values[n] for n in layout.state_names])
+        hamiltonian = sign * L + np.sum(Lam * F, axis=0)
+        for j, name in enumerate(layout.path_names):
+            path_multipliers[name] = (lam_g_costate[layout.path_rows[:, j]] * s_J
+                                      / (layout.path_scale[j] * q_control))[on_control]
+    units = {s.name: s.units for s in phase.states}
+    units.update({c.name: c.units for c in phase.controls})
+    return PhaseSolution(name=phase.name, t0=t0, tf=tf, time=time_grid, states=states, controls=controls,
+                         costates=costate_values, hamiltonian=hamiltonian, path_multipliers=path_multipliers,
+                         segments=tuple(segments), units=units, dual_densities=densities)
+
+
+def pack_guess(tp: TranscribedProblem, guess: Guess):
+    """NLP vectors (x0, lam_x0, lam_g0) from a :class:`Guess` on ``tp``'s mesh. lam_* are None when the
+    guess carries no dual densities. Multipliers are rebuilt from densities: defect ν = -λ̃ w,
+    path and bound multipliers = density · h w (knots: both segments' weights)."""
+    x0 = tp.x0.copy()
+    have_duals = all(pg.dual_densities for pg in guess.phases.values())
+    lam_x0 = np.zeros(tp.n_variables) if have_duals else None
+    lam_g0 = np.zeros(tp.n_constraints) if have_duals else None
+    for name, layout in tp.layouts.items():
+        pg = guess.phases[name]
+        mesh = layout.mesh
+        x0[layout.t0_index] = pg.t0 / layout.time_scale
+        x0[layout.tf_index] = pg.tf / layout.time_scale
+        first_entry = np.zeros(mesh.n_state_nodes, dtype=int)
+        state_of = mesh.state_node_of_collocation()
+        first_entry[state_of[::-1]] = np.arange(state_of.size)[::-1]
+        control_first = np.zeros(layout.n_control_nodes, dtype=int)
+        control_first[layout.control_on_collocation[::-1]] = np.arange(layout.control_on_collocation.size)[::-1]
+        for j, state in enumerate(layout.state_names):
+            columns = layout.state_index[:, j]
+            valid = columns >= 0
+            values = (pg.states[state][first_entry] - layout.state_shift[j]) / layout.state_scale[j]
+            x0[columns[valid]] = values[valid]
+        for j, control in enumerate(layout.control_names):
+            x0[layout.control_index[:, j]] = ((pg.controls[control][control_first] - layout.control_shift[j])
+                                              / layout.control_scale[j])
+        if not have_duals:
+            continue
+        densities = pg.dual_densities
+        weights = np.concatenate([lgl_basis(n).weights for n in mesh.points])
+        _, q_state, q_control = _quadrature_weights(layout, pg.tf - pg.t0)
+        for j, state in enumerate(layout.state_names):
+            rows = np.concatenate([r[:, j] for r in layout.defect_rows])
+            valid = rows >= 0
+            lam_g0[rows[valid]] = -(densities[f"defect:{state}"] * weights)[valid]
+            columns = layout.state_index[:, j]
+            valid = columns >= 0
+            lam_x0[columns[valid]] = (densities[f"bound:{state}"][first_entry] * q_state)[valid]
+        for j, control in enumerate(layout.control_names):
+            lam_x0[layout.control_index[:, j]] = densities[f"bound:{control}"][control_first] * q_control
+        for j, path in enumerate(layout.path_names):
+            lam_g0[layout.path_rows[:, j]] = densities[f"path:{path}"][control_first] * q_control
+    for name, index in tp.static_index.items():
+        if name in guess.static_parameters:
+            x0[index] = (guess.static_parameters[name] - tp.w_shift[index]) / tp.w_scale[index]
+    if have_duals and guess.boundary_multipliers:
+        for name, row in tp.boundary_rows.items():
+            lam_g0[row] = guess.boundary_multipliers.get(name, 0.0)
+        for a, b, name, row in tp.link_rows:
+            lam_g0[row] = guess.boundary_multipliers.get(f"link:{a}->{b}:{name}", 0.0)
+    return np.clip(x0, tp.lbx, tp.ubx), lam_x0, lam_g0

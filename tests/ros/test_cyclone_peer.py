@@ -1,0 +1,40 @@
+"""An independent DDS implementation (Cyclone DDS via its own Python API) reads our commands."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ps_guidance.ros.processes import ManagedProcess
+from tests.ros.helpers import guidance_argv, node_env, running, sim_argv
+
+READER = str(Path(__file__).with_name("cyclone_reader.py"))
+
+
+def test_cyclone_client_reads_guidance_commands_off_the_wire():
+    reader = ManagedProcess("cyclone", [sys.executable, READER, "--count", "60", "--timeout", "90"], node_env())
+    try:
+        reader.wait_for_line("CYCLONE_READY", 60.0)
+        # Lockstep waits for guidance; the Cyclone reader sees the commands it publishes.
+        with running(("guidance", guidance_argv(command_rate_hz=20.0)),
+                     ("sim", sim_argv(t_final_s=100.0, mode="realtime", speed=4.0))):
+            done = reader.wait_for_line("CYCLONE_DONE", 120.0)
+    finally:
+        reader.stop()
+    samples = [json.loads(line) for line in reader.all_lines if line.startswith("{")]
+    assert int(done.split()[1]) == len(samples) >= 60
+    burning = [s for s in samples if s["status"] == 0]      # STATUS_OK: full thrust
+    assert burning, "no STATUS_OK command seen"
+    for s in samples:
+        assert s["frame_id"] == "eci"
+        assert np.linalg.norm(s["direction"]) == pytest.approx(1.0, abs=1e-12)
+        assert np.linalg.norm(s["attitude"]) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(s["vector"], np.multiply(s["thrust"], s["direction"]), atol=1e-9)
+        assert s["controls"] == {}
+    for s in burning:
+        assert s["thrust"] == pytest.approx(15_000.0)
+        np.testing.assert_allclose(s["direction"], [1.0, 0.0, 0.0], atol=1e-9)   # launch site on +X: straight up
+    assert all(s["status"] in (0, 5, 7) for s in samples)    # OK, COAST, or WAITING before the first state
