@@ -108,7 +108,8 @@ def barycentric_matrix(nodes: np.ndarray, points: np.ndarray, weights: np.ndarra
     exact_row, exact_col = np.nonzero(difference == 0.0)
     difference[exact_row, :] = 1.0  # placeholder, rows overwritten below
     terms = weights[None, :] / difference
-    matrix = terms / terms.sum(axis=1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):  # placeholder rows sum to ~0; discarded
+        matrix = terms / terms.sum(axis=1, keepdims=True)
     matrix[exact_row, :] = 0.0
     matrix[exact_row, exact_col] = 1.0
     return matrix

@@ -26,7 +26,12 @@ CYCLONEDDS_LOOPBACK_URI = (
     '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
     "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
     "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-    "</Discovery></Domain></CycloneDDS>"
+    "</Discovery>"
+    # Fast DDS 3.2 announces XTypes type objects for sequences that Cyclone 11
+    # rejects as invalid, after which it will not match; fall back to matching
+    # by type name (Cyclone's compatibility option for this). 1.15 is eProsima's
+    # RTPS vendor id (Fast DDS).
+    "<Compatibility><IgnoreTypeInformation>1.15</IgnoreTypeInformation></Compatibility></Domain></CycloneDDS>"
 )
 
 DEFAULT_DOMAIN_ID = 77

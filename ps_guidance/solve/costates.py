@@ -39,17 +39,19 @@ class ClosureReport:
 
 
 def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, candidate_rtol: float = 1e-3,
-                  kkt_tolerance: float = 1e-6):
+                  kkt_tolerance: float = 1e-6, activity_tolerance: float = 1e-7):
     """Return (corrected lam_g, ClosureReport). ``jac_g`` is the nlpsol's ``nlp_jac_g`` Function."""
     n_g = lam_g.size
     if n_g == 0 or x.size > max_size:
         return lam_g, ClosureReport(0, float("nan"), float("nan"))
     jacobian = np.asarray(jac_g(x, p)[1].full())
-    equality = transcribed.lbg == transcribed.ubg
-    scale_g = 1.0 + np.max(np.abs(lam_g))
-    active_rows = np.nonzero(equality | (np.abs(lam_g) > 1e-9 * scale_g))[0]
-    scale_x = 1.0 + (np.max(np.abs(lam_x)) if lam_x.size else 0.0)
-    free_columns = (transcribed.lbx < transcribed.ubx) & (np.abs(lam_x) <= 1e-9 * scale_x)
+    # Active sets by distance to the bounds, not by multiplier size: an interior point method leaves
+    # multipliers of order mu/distance on inactive bounds, which a magnitude test would misread.
+    g = np.asarray(jac_g(x, p)[0]).ravel()
+    at_bound_g = np.minimum(np.abs(g - transcribed.lbg), np.abs(transcribed.ubg - g)) <= activity_tolerance
+    active_rows = np.nonzero((transcribed.lbg == transcribed.ubg) | at_bound_g)[0]
+    at_bound_x = np.minimum(np.abs(x - transcribed.lbx), np.abs(transcribed.ubx - x)) <= activity_tolerance
+    free_columns = (transcribed.lbx < transcribed.ubx) & ~at_bound_x
     position_in_active = -np.ones(n_g, dtype=int)
     position_in_active[active_rows] = np.arange(active_rows.size)
 
@@ -113,8 +115,9 @@ def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, 
         keep = singular_of < candidate_rtol * (singular[0] if singular.size else 1.0)
         candidates, singular_of = u[:, keep], singular_of[keep]
     # Accept the correction only if it keeps the Lagrangian stationary: the change of the KKT residual,
-    # |Jᵀ Δν| on the free variables, must stay below kkt_tolerance·(1 + |ν|); else drop the candidate
-    # with the largest singular value and retry.
+    # |Jᵀ Δν| on the free variables, must stay below kkt_tolerance times the size of the multiplier
+    # terms |J|ᵀ|ν|; else drop the candidate with the largest singular value and retry.
+    reference = max(float(np.max(np.abs(active_jacobian).T @ np.abs(nu))) if active_jacobian.size else 0.0, 1e-300)
     order = np.argsort(singular_of)
     candidates = candidates[:, order]
     nu_corrected = nu
@@ -122,7 +125,7 @@ def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, 
         coefficients, *_ = np.linalg.lstsq(closure @ candidates, rhs - closure @ nu, rcond=None)
         delta = candidates @ coefficients
         stationarity_change = np.max(np.abs(active_jacobian.T @ delta)) if active_jacobian.size else 0.0
-        if stationarity_change <= kkt_tolerance * (1.0 + np.max(np.abs(nu))):
+        if stationarity_change <= kkt_tolerance * reference:
             nu_corrected = nu + delta
             break
         candidates = candidates[:, :-1]
