@@ -26,6 +26,8 @@ def register(sub) -> None:
     demo.add_argument("--timeout", type=float, default=900.0, help="wall-time limit of the whole run, s")
     demo.add_argument("--json", action="store_true", help="print one JSON object (summary + bag) at the end")
     demo.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
+    demo.add_argument("--observers", type=int, default=0, metavar="N",
+                      help="also wait for N more /vehicle/state subscribers (e.g. a live plot) before flying")
     demo.set_defaults(func=run_demo)
 
     info = sub.add_parser("bag-info", help="topics, types and message counts of a recorded bag")
@@ -59,7 +61,8 @@ def run_demo(args) -> int:
     say(f"demo: case {args.case}, {'lockstep' if args.realtime is None else f'real time x{args.realtime}'}, "
         f"DDS domain {domain} on loopback, bag {bag}")
 
-    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2}
+    # guidance + recorder (+ observers) must listen before the first state goes out
+    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2 + args.observers}
     if args.realtime is not None:
         sim_params.update(mode="realtime", speed=float(args.realtime))
     children: list[ManagedProcess] = []

@@ -125,6 +125,7 @@ class Phase:
         self.controls: list[Control] = []
         self.path_constraints: list[PathConstraint] = []
         self.second_order_pairs: list[SecondOrderPair] = []
+        self.monotonic_states: list[tuple[str, str]] = []
         self.dynamics_function: DynamicsFunction | None = None
         self.lagrange_function: PathFunction | None = None
 
@@ -139,11 +140,11 @@ class Phase:
         return state
 
     def add_control(self, name: str, *, units: str = "-", lower: float = -INF, upper: float = INF,
-                    scale: float | None = None, shift: float = 0.0, guess: float | tuple | None = None,
-                    description: str = "") -> Control:
+                    initial: Endpoint = None, scale: float | None = None, shift: float = 0.0,
+                    guess: float | tuple | None = None, description: str = "") -> Control:
         self._check_new_name(name)
         control = Control(name=name, units=units, lower=lower, upper=upper, scale=scale, shift=shift,
-                          guess=guess, description=description)
+                          guess=guess, description=description, initial=initial)
         self.controls.append(control)
         return control
 
@@ -172,6 +173,17 @@ class Phase:
             if needed not in self.state_names:
                 raise ValueError(f"phase {self.name}: unknown state {needed!r}")
         self.second_order_pairs.append(SecondOrderPair(position, velocity))
+
+    def add_monotonic_constraint(self, state: str, direction: str = "decreasing") -> None:
+        """x_{i+1} - x_i <= 0 ("decreasing") or >= 0 ("increasing") between consecutive nodes.
+
+        Why: with few nodes the interpolating polynomial can rise between nodes while ẋ < 0 holds at
+        them, e.g. a mass that grows; Rea adds exactly this for the mass (eq. 6.26)."""
+        if state not in self.state_names:
+            raise ValueError(f"phase {self.name}: unknown state {state!r}")
+        if direction not in ("decreasing", "increasing"):
+            raise ValueError("direction must be 'decreasing' or 'increasing'")
+        self.monotonic_states.append((state, direction))
 
     # -- queries ------------------------------------------------------------------------------
     @property

@@ -132,7 +132,10 @@ class State(Variable):
 
 @dataclass(frozen=True)
 class Control(Variable):
-    """A control, bounded at every node."""
+    """A control, bounded at every node; ``initial`` optionally fixes or bounds its first node value
+    (Rea Chs. 4–6 fix the lift-off controls by equal bounds at node 1, eq. 6.51)."""
+
+    initial: Endpoint = None
 
     def resolved_scale(self) -> float:
         if self.scale is not None:
@@ -146,7 +149,8 @@ class Control(Variable):
         if self.guess is not None:
             return (float(self.guess), float(self.guess))
         value = _mid_or_clip(self.lower, self.upper)
-        return (value, value)
+        start = endpoint_guess(self.initial)
+        return (value if start is None else start, value)
 
 
 @dataclass(frozen=True)

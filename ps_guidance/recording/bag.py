@@ -142,7 +142,9 @@ class BagWriter:
             raise FileExistsError(f"bag directory {self.path} exists and is not empty")
         self.path.mkdir(parents=True, exist_ok=True)
         self.file_name = f"{self.path.name}_0.mcap"
-        self._stream = open(self.path / self.file_name, "wb")
+        # Unbuffered: the writer keeps the open chunk in memory and writes whole
+        # chunks; each must reach the OS at once so that SIGKILL loses only the open one.
+        self._stream = open(self.path / self.file_name, "wb", buffering=0)
         self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="ps_guidance-bag-writer")
         self._schemas: dict[str, int] = {}

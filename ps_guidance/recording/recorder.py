@@ -71,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
 
     subscriptions = []
     for topic, (type_name, latched) in topics.items():
-        qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+        # Deep reader queues: a burst must wait for the writer, not overwrite samples not yet taken.
+        qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         writer.add_topic(topic, type_name, [qos_profile_dict(depth=10, transient_local=latched)])
         subscriptions.append(node.create_subscription(_message_class(type_name), topic, make_callback(topic), qos,

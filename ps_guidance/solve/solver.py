@@ -12,7 +12,6 @@ with status MAX_ITER or TIME_LIMIT.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -203,6 +202,19 @@ class Solver:
             kind, index, scale, shift = self._state_slot(phase, name, node)
             low, up = (self.lbx, self.ubx) if kind == "x" else (self.lbg, self.ubg)
             low[index], up[index] = (lower - shift) / scale, (upper - shift) / scale
+
+    def set_control_bounds(self, phase: str, name: str, lower: float, upper: float, *, where: str = "all") -> None:
+        """Bounds of a control at ``where`` = "initial", "final", "interior" or "all" control nodes
+        (e.g. hold the first command at the value being flown)."""
+        layout = self.transcribed.layouts[phase]
+        j = layout.control_names.index(name)
+        n_nodes = layout.n_control_nodes
+        nodes = {"initial": [0], "final": [n_nodes - 1], "interior": range(1, n_nodes - 1),
+                 "all": range(n_nodes)}[where]
+        for node in nodes:
+            index = int(layout.control_index[node, j])
+            self.lbx[index] = (lower - layout.control_shift[j]) / layout.control_scale[j]
+            self.ubx[index] = (upper - layout.control_shift[j]) / layout.control_scale[j]
 
     def fix_initial_state(self, phase: str, values: Mapping[str, float]) -> None:
         """x(t0) = values through lbx = ubx (IPOPT removes fixed variables: no rebuild, no extra rows)."""

@@ -148,22 +148,18 @@ class TranscribedProblem:
 
 
 class _Blocks:
-    """Accumulates decision-variable or constraint blocks with bounds."""
+    """Accumulates decision-variable or constraint blocks with their bounds; returns row indices."""
 
     def __init__(self):
         self.expressions, self.lower, self.upper = [], [], []
         self.size = 0
 
     def add(self, expression, lower, upper) -> np.ndarray:
-        expression = ca.vec(expression) if not isinstance(expression, list) else ca.vertcat(*expression)
+        expression = ca.vec(expression)   # column-major: node-major for (1 x n) and (n_s x n) blocks
         n = expression.numel()
-        lower = np.broadcast_to(np.asarray(lower, dtype=float).ravel(order="F"), (n,)) if np.size(lower) in (1, n) else None
-        upper = np.broadcast_to(np.asarray(upper, dtype=float).ravel(order="F"), (n,)) if np.size(upper) in (1, n) else None
-        if lower is None or upper is None:
-            raise ValueError("bound size mismatch")
         self.expressions.append(expression)
-        self.lower.append(np.array(lower, dtype=float))
-        self.upper.append(np.array(upper, dtype=float))
+        self.lower.append(np.broadcast_to(np.asarray(lower, dtype=float).ravel(order="F"), (n,)).copy())
+        self.upper.append(np.broadcast_to(np.asarray(upper, dtype=float).ravel(order="F"), (n,)).copy())
         rows = np.arange(self.size, self.size + n)
         self.size += n
         return rows
@@ -266,8 +262,12 @@ def transcribe(problem: Problem, mesh: Mesh | None = None, options: Transcriptio
         for j, control in enumerate(phase.controls):
             start, end = control.default_guess()
             guess = start + (end - start) * control_fractions
-            scaled, idx = add_variable(1, n_control_nodes, (control.lower - control.shift) / control_scale[j],
-                                       (control.upper - control.shift) / control_scale[j],
+            lower, upper = np.full(n_control_nodes, control.lower), np.full(n_control_nodes, control.upper)
+            bounds = endpoint_bounds(control.initial)
+            if bounds is not None:
+                lower[0], upper[0] = max(bounds[0], control.lower), min(bounds[1], control.upper)
+            scaled, idx = add_variable(1, n_control_nodes, (lower - control.shift) / control_scale[j],
+                                       (upper - control.shift) / control_scale[j],
                                        (guess - control.shift) / control_scale[j], control_scale[j], control.shift,
                                        f"{phase.name}_{control.name}")
             control_index[:, j] = idx.ravel()
@@ -409,6 +409,13 @@ def transcribe(problem: Problem, mesh: Mesh | None = None, options: Transcriptio
             for j, constraint in enumerate(phase.path_constraints):
                 path_rows[:, j] = add_constraint(G[j, :] / path_scale[j], constraint.lower / path_scale[j],
                                                  constraint.upper / path_scale[j], 1)
+
+        # Monotonic states (Rea eq. 6.26), in scaled units: ±(x̃_{i+1} - x̃_i) <= 0.
+        for name, direction in phase.monotonic_states:
+            j = names.index(name)
+            x_scaled = (X[j, :] - info["state_shift"][j]) / state_scale[j]
+            difference = x_scaled[:, 1:] - x_scaled[:, :-1]
+            add_constraint(difference if direction == "decreasing" else -difference, -math.inf, 0.0, 2)
 
         # Duration: tf - t0 >= min_duration keeps 2/(tf - t0) finite.
         t0_bounds, tf_bounds = _phase_time_bounds(phase.t0), _phase_time_bounds(phase.tf)

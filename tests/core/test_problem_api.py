@@ -92,3 +92,37 @@ def test_validation_of_names_and_bounds():
         arc.add_state("x")
     with pytest.raises(ValueError):
         Problem("p", sense="maximise")
+
+
+def test_initial_control_and_monotonic_state():
+    """Fixing the first control node and a monotonic state, both from the Problem API: a 1-D
+    rocket that must start at full thrust and may not gain mass between nodes."""
+    problem = Problem("hop", sense="minimize")
+    arc = problem.add_phase(Phase("arc", t0=0.0, tf=1.0))
+    arc.add_state("x", initial=0.0, final=0.2)
+    arc.add_state("v", initial=0.0)
+    arc.add_state("m", initial=1.0, lower=0.1, upper=1.0)
+    arc.add_control("T", lower=-1.0, upper=1.0, initial=1.0)
+    arc.dynamics(lambda t, x, u, p: {"x": x.v, "v": u.T / x.m, "m": -0.1 * u.T})
+    arc.lagrange(lambda t, x, u, p: u.T ** 2)
+    arc.add_monotonic_constraint("m", "decreasing")
+    solver = Solver(transcribe(problem, points=8))
+    solution = solver.solve()
+    assert solution.success
+    assert solution.phase().controls["T"][0] == pytest.approx(1.0, abs=1e-9)
+    mass = solution.phase().states["m"]
+    assert all(later <= earlier + 1e-7 for earlier, later in zip(mass, mass[1:]))   # IPOPT tol
+    # Without the monotonicity rows negative thrust late in the hop refuels the rocket.
+    free = Problem("hop_free", sense="minimize")
+    arc_free = free.add_phase(Phase("arc", t0=0.0, tf=1.0))
+    arc_free.add_state("x", initial=0.0, final=0.2)
+    arc_free.add_state("v", initial=0.0)
+    arc_free.add_state("m", initial=1.0, lower=0.1, upper=1.0)
+    arc_free.add_control("T", lower=-1.0, upper=1.0, initial=1.0)
+    arc_free.dynamics(lambda t, x, u, p: {"x": x.v, "v": u.T / x.m, "m": -0.1 * u.T})
+    arc_free.lagrange(lambda t, x, u, p: u.T ** 2)
+    unconstrained = Solver(transcribe(free, points=8)).solve()
+    assert max(unconstrained.phase().states["m"][1:] - unconstrained.phase().states["m"][:-1]) > 1e-4
+    # Runtime control bounds: release the first node.
+    solver.set_control_bounds("arc", "T", -1.0, 1.0, where="initial")
+    assert solver.solve().phase().controls["T"][0] < 1.0 - 1e-3

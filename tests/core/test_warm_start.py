@@ -1,5 +1,4 @@
 """Build once, re-solve many times: shifted problems warm-started from the previous solution."""
-import numpy as np
 import pytest
 
 from ps_guidance.problems import goddard_cops, orbit_raising

@@ -36,7 +36,8 @@ def test_demo_records_a_bag_that_rosbags_and_mcap_ros2_read_identically(tmp_path
 
     ros_node.create_subscription(VehicleState, "/vehicle/state", on_state, 1000)
     bag = tmp_path / "run"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag)],
+    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag),
+                          "--observers", "1"],
                          env=node_env(), capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     summary = json.loads(out.stdout.strip().splitlines()[-1])
@@ -74,7 +75,7 @@ def test_demo_records_a_bag_that_rosbags_and_mcap_ros2_read_identically(tmp_path
     # --- the live wire agrees with the bag ---------------------------------------------------
     with lock:
         seen = dict(live)
-    assert len(seen) > 0.9 * len(states_a)        # the observer may join a moment after the start
+    assert len(seen) == len(states_a)             # the sim waited for this observer too
     for sequence, fields in seen.items():
         assert states_a[sequence] == fields
 
@@ -104,9 +105,9 @@ def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_nod
             time.sleep(0.05)
         time.sleep(1.0)               # matched on our side; let the recorder's side match too
         payload = "x" * 2000          # ~2 kB each: 64 kB chunks close every ~30 messages
-        for i in range(600):
+        for i in range(600):          # 200 Hz of 2 kB messages for 3 s
             pub.publish(String(data=f"{i:05d}{payload}"))
-            time.sleep(0.002)
+            time.sleep(0.005)
         time.sleep(1.5)               # > metadata period: metadata.yaml has been rewritten
         recorder.kill()               # SIGKILL by PID: no chance to close the bag
     finally:
