@@ -15,7 +15,9 @@ import sys
 # Order here is the order shown by --help.
 COMMAND_MODULES = (
     "ps_guidance.commands.solve_cmd",   # problems, solve
-    "ps_guidance.commands.demo_cmd",    # demo, report (bag), ros-run stand-in
+    "ps_guidance.commands.report_cmd",  # report: solve + between-node check + Rea-style plots
+    "ps_guidance.commands.fly_cmd",     # fly: offline closed-loop flights (Rea's Cases, ours)
+    "ps_guidance.commands.demo_cmd",    # demo over DDS, bag-info, bag-repair, ros-run stand-in
 )
 
 

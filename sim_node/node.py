@@ -45,6 +45,8 @@ SIM_PARAMETERS = (
     ParameterSpec("frame_id", str, "eci", "inertial frame id stamped on states"),
     ParameterSpec("min_state_subscribers", int, 1, "start only when this many subscribers (guidance, "
                   "recorder, ...) listen to /vehicle/state", "", 1, 100),
+    ParameterSpec("min_clock_subscribers", int, 0, "start only when this many subscribers listen to /clock",
+                  "", 0, 100),
 )
 
 
@@ -113,11 +115,13 @@ def main(args: list[str] | None = None) -> int:
             # Wait (bounded) until guidance listens, so the first state is not lost.
             deadline = time.monotonic() + p["startup_timeout_s"]
             while (self.state_pub.get_subscription_count() < p["min_state_subscribers"]
+                   or self.clock_pub.get_subscription_count() < p["min_clock_subscribers"]
                    or self.command_sub.get_publisher_count() == 0):
                 if time.monotonic() > deadline:
                     raise TimeoutError(
                         f"guidance did not appear within {p['startup_timeout_s']} s (state subscribers: "
-                        f"{self.state_pub.get_subscription_count()} of {p['min_state_subscribers']}, command "
+                        f"{self.state_pub.get_subscription_count()} of {p['min_state_subscribers']}, clock "
+                        f"subscribers: {self.clock_pub.get_subscription_count()} of {p['min_clock_subscribers']}, command "
                         f"publishers: {self.command_sub.get_publisher_count()})")
                 time.sleep(0.05)
             time.sleep(0.3)   # let the reverse direction of discovery settle too

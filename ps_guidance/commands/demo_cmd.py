@@ -62,7 +62,8 @@ def run_demo(args) -> int:
         f"DDS domain {domain} on loopback, bag {bag}")
 
     # guidance + recorder (+ observers) must listen before the first state goes out
-    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2 + args.observers}
+    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2 + args.observers,
+                  "min_clock_subscribers": 2}
     if args.realtime is not None:
         sim_params.update(mode="realtime", speed=float(args.realtime))
     children: list[ManagedProcess] = []
@@ -75,6 +76,9 @@ def run_demo(args) -> int:
         guidance = ManagedProcess("guidance", python_module_argv("ps_guidance.ros.guidance_node",
                                                                  *ros_args({"use_sim_time": True})), env, logs / "guidance.log", echo)
         children.append(guidance)
+        guidance.wait_for_line("guidance_node up", 60.0)
+        for topic in ("/guidance/command", "/guidance/thrust", "/guidance/attitude"):
+            recorder.wait_for_line(f"RECORDER_MATCHED {topic}", 30.0)
         sim = ManagedProcess("sim", python_module_argv("sim_node.node", *ros_args(sim_params)), env,
                              logs / "sim.log", echo)
         children.append(sim)

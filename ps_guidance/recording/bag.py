@@ -13,9 +13,10 @@ rosbag2 (Jazzy/Kilted, metadata version 9) writes them:
   the type's installed ``.json`` type description, the value DDS announces);
 * log time = receive time, publish time = send time; zstd-compressed chunks.
 
-Crash safety: chunks are small (``chunk_size``), every closed chunk is flushed
-to disk, and ``metadata.yaml`` is rewritten every ``metadata_period_s`` with
-the counts so far. A recorder killed with SIGKILL therefore leaves a bag whose
+Crash safety: a chunk closes when it reaches ``chunk_size`` or when it is
+``metadata_period_s`` old (:meth:`BagWriter.tick`), each closed chunk goes
+straight to the OS, and ``metadata.yaml`` is rewritten with the counts so far
+at the same period. A recorder killed with SIGKILL therefore leaves a bag whose
 file lacks only its summary section and the last open chunk;
 :func:`repair_bag` rewrites such a file into a complete one (readers such as
 rosbags need the summary). Readers: rosbags (AnyReader, verifies the RIHS01
@@ -142,9 +143,9 @@ class BagWriter:
             raise FileExistsError(f"bag directory {self.path} exists and is not empty")
         self.path.mkdir(parents=True, exist_ok=True)
         self.file_name = f"{self.path.name}_0.mcap"
-        # Unbuffered: the writer keeps the open chunk in memory and writes whole
-        # chunks; each must reach the OS at once so that SIGKILL loses only the open one.
-        self._stream = open(self.path / self.file_name, "wb", buffering=0)
+        # Buffered on purpose: mcap wraps a raw (unbuffered) stream in a BufferedWriter of
+        # its own that our close() would not flush. tick() flushes through mcap instead.
+        self._stream = open(self.path / self.file_name, "wb")
         self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="ps_guidance-bag-writer")
         self._schemas: dict[str, int] = {}
@@ -195,9 +196,17 @@ class BagWriter:
         entry.count += 1
         self._first_ns = log_time_ns if self._first_ns is None else min(self._first_ns, log_time_ns)
         self._last_ns = log_time_ns if self._last_ns is None else max(self._last_ns, log_time_ns)
-        now = time.monotonic()
-        if now - self._last_metadata_write >= self._metadata_period_s:
-            self._stream.flush()
+        self.tick()
+
+    def tick(self) -> None:
+        """Close the open chunk and rewrite metadata.yaml once per ``metadata_period_s``.
+
+        Called after every message and periodically by the recorder while idle, so
+        everything older than one period is on disk: SIGKILL loses at most that.
+        """
+        if time.monotonic() - self._last_metadata_write >= self._metadata_period_s:
+            if self._first_ns is not None:
+                self._writer.flush()        # finalises the open chunk (no-op when empty)
             self._write_metadata()
 
     @property

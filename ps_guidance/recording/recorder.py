@@ -34,6 +34,7 @@ DEFAULT_TOPICS = {
 }
 
 READY_LINE = "RECORDER_READY"
+MATCHED_LINE = "RECORDER_MATCHED"
 
 
 def _message_class(type_name: str):
@@ -88,9 +89,17 @@ def main(argv: list[str] | None = None) -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + args.max_duration
+    announced: set[str] = set()
     try:
         while not stop["flag"] and time.monotonic() < deadline and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.05)
+            writer.tick()       # idle or not, data older than ~1 s reaches the disk
+            for sub in subscriptions:
+                # Say when a topic has a publisher, so a runner can wait for the match
+                # before the run starts (nothing of a lockstep run is then lost).
+                if sub.topic_name not in announced and sub.get_publisher_count() > 0:
+                    announced.add(sub.topic_name)
+                    print(f"{MATCHED_LINE} {sub.topic_name}", flush=True)
         # drain what is already queued before closing
         for _ in range(50):
             executor.spin_once(timeout_sec=0.01)

@@ -85,7 +85,7 @@ def test_demo_records_a_bag_that_rosbags_and_mcap_ros2_read_identically(tmp_path
 
 
 def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_node):
-    """At most the open chunk is lost; bag-repair restores the summary for every reader."""
+    """Data older than the 1 s chunk period survives SIGKILL; bag-repair restores the summary."""
     import time
 
     from ps_guidance.recording.bag import bag_is_complete, repair_bag
@@ -108,7 +108,7 @@ def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_nod
         for i in range(600):          # 200 Hz of 2 kB messages for 3 s
             pub.publish(String(data=f"{i:05d}{payload}"))
             time.sleep(0.005)
-        time.sleep(1.5)               # > metadata period: metadata.yaml has been rewritten
+        time.sleep(1.5)               # > 1 s chunk period: the last chunk has been closed too
         recorder.kill()               # SIGKILL by PID: no chance to close the bag
     finally:
         recorder.stop()
@@ -121,4 +121,4 @@ def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_nod
     first = values[0]
     assert values == list(range(first, first + len(values)))   # contiguous, in order, nothing corrupted
     assert first < 20                                  # (a late discovery may cost the first few)
-    assert kept >= 600 - first - 40                    # the tail lost is at most about one 64 kB chunk
+    assert values[-1] == 599                           # nothing lost at the tail

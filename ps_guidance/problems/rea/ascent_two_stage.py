@@ -21,7 +21,7 @@ NAME = "rea_ascent_two_stage"
 DESCRIPTION = "Rea Ch. 7 two-stage (K-1-like) 3-D ascent, q <= 15 kPa, a <= 4 g: maximise m_f/m_o"
 MISSION = REA_TWO_STAGE
 DEFAULT_POINTS = {"stage1": 20, "stage2": 30}
-TF_MAX = 3000.0                     # s [ours]
+TF_MAX = 1200.0                     # s [ours]: excludes the long-coast basin (see docs)
 GUESS_FINAL_TIME = 500.0            # s [ours]
 GUESS_STAGING_TIME = 135.0          # s, full-thrust burn time of stage 1 [ours]
 GUESS_RANGE_ANGLE = 0.3             # rad [ours]
@@ -32,8 +32,7 @@ REFERENCE_SOURCE = "regression (not thesis): our solve, see docs/rea_problems.md
 OBJECTIVE_LABEL = "m_f/m_o"
 
 BOOTSTRAP = (BootstrapStage(points=10, setup_kwargs={"path_limits": False, "aero": "simplified"}, max_iter=300),
-             BootstrapStage(points=None, setup_kwargs={"path_limits": False, "aero": "simplified"}, max_iter=500),
-             BootstrapStage(points=None, setup_kwargs={"aero": "simplified"}, max_iter=500))
+             BootstrapStage(points=None, setup_kwargs={"path_limits": False, "aero": "simplified"}, max_iter=500))
 
 
 def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX):
