@@ -38,6 +38,15 @@ def register(sub) -> None:
     repair.add_argument("bag", type=Path)
     repair.set_defaults(func=run_bag_repair)
 
+    replay = sub.add_parser("replay", help="republish a bag over DDS with its timing (/clock included), or "
+                                           "re-run guidance on its states and compare the commands")
+    replay.add_argument("bag", type=Path)
+    replay.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
+    replay.add_argument("--re-guidance", action="store_true",
+                        help="feed the recorded states to a fresh guidance_node and compare its commands")
+    replay.add_argument("--json", action="store_true")
+    replay.set_defaults(func=run_replay_cmd)
+
     ros_run = sub.add_parser("ros-run", help="stand-in for `ros2 run PKG EXE` (same ament index lookup)")
     ros_run.add_argument("package")
     ros_run.add_argument("executable")
@@ -135,6 +144,32 @@ def run_bag_repair(args) -> int:
 
     kept = repair_bag(args.bag)
     print(f"{args.bag}: complete already" if kept < 0 else f"{args.bag}: repaired, {kept} messages kept")
+    return 0
+
+
+def run_replay_cmd(args) -> int:
+    from ps_guidance.recording.replay import run_replay
+
+    if not (args.bag / "metadata.yaml").is_file():
+        print(f"error: {args.bag} is not a bag directory (no metadata.yaml)", file=sys.stderr)
+        return 2
+    if not args.rate > 0:
+        print("error: --rate must be positive", file=sys.stderr)
+        return 2
+    say = (lambda t: print(t, file=sys.stderr, flush=True)) if args.json else print
+    result = run_replay(args.bag, args.rate, args.re_guidance, say=say)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for topic, n in result["published"].items():
+            print(f"  {topic:<22} {n} messages")
+        print(f"  wall time {result['wall_time_s']:.1f} s at rate {args.rate}")
+        if "comparison" in result:
+            for key, value in result["comparison"].items():
+                print(f"  {key:<24} {value}")
+    if "comparison" in result:
+        c = result["comparison"]
+        return 0 if c["compared"] > 0 and c["status_mismatches"] == 0 else 1
     return 0
 
 

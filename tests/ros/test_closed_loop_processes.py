@@ -6,7 +6,8 @@ import threading
 
 import pytest
 
-from tests.ros.helpers import guidance_argv, running, sim_argv, wait_until
+from ps_guidance.ros.processes import ManagedProcess
+from tests.ros.helpers import guidance_argv, node_env, running, sim_argv, wait_until
 
 
 def test_states_and_commands_cross_between_processes(ros_node):
@@ -26,12 +27,15 @@ def test_states_and_commands_cross_between_processes(ros_node):
             commands.append(msg)
 
     ros_node.create_subscription(VehicleState, "/vehicle/state", on_state, 100)
-    ros_node.create_subscription(GuidanceCommand, "/guidance/command", on_command, 100)
+    command_sub = ros_node.create_subscription(GuidanceCommand, "/guidance/command", on_command, 100)
     latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     ros_node.create_subscription(String, "/sim/summary", lambda m: summaries.append(json.loads(m.data)), latched)
 
     # the observer counts as a state subscriber, so the sim waits for it too
-    with running(("guidance", guidance_argv()), ("sim", sim_argv(min_state_subscribers=2, t_final_s=60.0))) as procs:
+    with running(("guidance", guidance_argv())) as procs:
+        # the sim waits for its own subscribers; the observer must also hear guidance before it starts
+        assert wait_until(lambda: command_sub.get_publisher_count() > 0, 30.0)
+        procs.append(ManagedProcess("sim", sim_argv(min_state_subscribers=2, t_final_s=60.0), node_env()))
         sim = procs[1]
         sim.wait_for_line("SIM_SUMMARY", 120.0)
         assert wait_until(lambda: summaries, 10.0), "no /sim/summary received"

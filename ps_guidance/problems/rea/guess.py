@@ -189,7 +189,11 @@ def cold_start(module, points=None, *, second_order: bool = False, segments: int
         problem = module.setup(**kwargs)
         mesh = make_mesh(problem, step_points, segments if number == len(steps) - 1 else 1)
         solver = build_solver(problem, mesh, options, extras_of(problem), solver_options)
-        guess = module.initial_guess(problem, mesh) if previous is None else primal_guess(previous, mesh)
+        if previous is not None:
+            guess = primal_guess(previous, mesh)
+        else:
+            first_guess = getattr(module, "initial_guess", None)
+            guess = first_guess(problem, mesh) if first_guess is not None else None
         for attempt in range(retries + 1):
             solution = solver.solve(guess, max_iter=step_max_iter)
             label = f"step {number + 1}/{len(steps)} {mesh.describe()} {kwargs or ''} try {attempt + 1}"

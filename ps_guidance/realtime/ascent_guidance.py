@@ -1,0 +1,283 @@
+"""The 3-D launch guidance problem the engine re-solves: Rea's Ch. 8 single-stage ascent, built for flight.
+
+Same physics and constraints as :mod:`ps_guidance.problems.rea.ascent_single_stage` (Rea Chs. 6–8: rotating
+Earth, co-rotating US 1976 atmosphere, simplified or smooth tabular aerodynamics, q ≤ 15 kPa, |a| ≤ 4 g,
+|q|² = 1, mass monotonicity, circular 400 km / 28° burnout, maximise m_f/m_o), composed from the same
+model functions, plus what a re-solving guidance loop needs and the thesis builder does not offer:
+
+* **Near-term node concentration** (Rea §8.5.2 idea 6): phase ``near`` covers the next ``near_duration``
+  seconds with ``near_points`` LGL points, phase ``far`` the rest of the time-to-go with ``far_points``
+  (optionally in segments); states are linked across the knot, controls may differ. The near phase keeps
+  its length in seconds as the horizon shrinks (a mesh fraction would not), until it is capped at half the
+  time-to-go near insertion. ``near_duration=None`` gives Rea's single 20-node phase.
+* **Exact-penalty relaxation of q** (Rea lesson 2): every node has a slack control s ≥ 0 with
+  q − s ≤ q_max and the objective pays ∫ w s/q_max dt. An L1 penalty is *exact*: for w above the q
+  multiplier (w = 1 m_o per kPa·s-fraction, against multipliers of order 1e-3 here) the optimum has s = 0
+  whenever the problem without slack is feasible, and when the current state already violates q the solve
+  returns the least-violating plan instead of failing. The engine reports INFEASIBLE_RELAXED when s > 0.
+* **Runtime initial state and time**: the first node is fixed by bounds (``solver.fix_initial_state``),
+  the phase times by ``solver.set_time`` — nothing is rebuilt between cycles.
+* Lift-off controls fixed (T_max, App. D attitude: Rea eq. 6.51) for the pre-flight solve only; re-solves
+  leave the first control free (guidance assumes the commanded attitude is achieved at once, Rea Ch. 6).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, flight_quantities, launch_initial_state,
+                                quaternion_norm_squared, sensed_acceleration_squared, terminal_constraint_residuals,
+                                translational_dynamics, truth_dynamics)
+from ps_guidance.models.vehicles import AscentMission
+from ps_guidance.ocp import Free, Phase, Problem
+from ps_guidance.problems.rea._ascent3d import V_UNIT, aero_model, smooth_atmosphere
+from ps_guidance.problems.rea._nlp import NlpExtras, apply_extras
+from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
+from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
+
+from .horizon import GuidanceProblem, shifted_guess
+from .types import MeasuredState
+
+STATES = ("rx", "ry", "rz", "vx", "vy", "vz", "m")
+COMMAND_CONTROLS = ("T", "qx", "qy", "qz", "qw")
+SLACK = "q_slack"
+
+
+@dataclass(frozen=True)
+class AscentGuidanceConfig:
+    """Mesh and model of the guidance NLP.
+
+    near_duration : s covered by the dense near-term phase (None: one phase, Rea's set-up).
+    near_points : LGL points of the near phase.
+    far_points, far_segments : LGL points per segment and segments of the rest of the horizon.
+    aero : guidance aerodynamics, "simplified" (Rea: all Cases) or "tabular".
+    q_relaxation_weight : w of the exact penalty ∫ w s/q_max dt [m_o per s]; 0 disables the slack.
+    near_fraction_cap : the near phase never exceeds this fraction of the time-to-go.
+    tf_max : upper bound on the insertion time [s].
+    """
+
+    near_duration: float | None = 20.0
+    near_points: int = 8
+    far_points: int = 20
+    far_segments: int = 1
+    aero: str = "simplified"
+    q_relaxation_weight: float = 1.0
+    near_fraction_cap: float = 0.5
+    tf_max: float = 3000.0
+
+
+REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20)
+"""Rea Ch. 8: one phase of 20 LGL points, simplified aerodynamics (plus our q slack, Rea's "relax the
+constraint when necessary")."""
+
+
+def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:
+    """The guidance NLP's :class:`~ps_guidance.ocp.Problem` (see the module docstring)."""
+    vehicle, planet, target = mission.vehicle, mission.vehicle.planet, mission.target
+    atmosphere, aerodynamics = smooth_atmosphere(), aero_model(config.aero)
+    m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
+    m_low, m_high = vehicle.stage_mass_bounds(0)
+    start = launch_initial_state(mission.launch_site, planet)
+    q_max = mission.limits.max_dynamic_pressure
+    a_max = mission.limits.max_sensed_acceleration_g * STANDARD_GRAVITY
+    relax = config.q_relaxation_weight > 0.0
+    problem = Problem("rea_ascent_guidance", sense="maximize", objective_units="m_o", objective_scale=0.05,
+                      description="Rea Ch. 8 single-stage ascent, re-solved in flight (near/far mesh, q slack)")
+    if config.near_duration is None:
+        layout = (("ascent", 0.0, Free(100.0, config.tf_max, guess=960.0)),)
+    else:
+        layout = (("near", 0.0, config.near_duration),
+                  ("far", Free(0.0, config.tf_max, guess=config.near_duration), Free(100.0, config.tf_max, guess=960.0)))
+    for name, t0, tf in layout:
+        phase = problem.add_phase(Phase(name, t0=t0, tf=tf, time_units="s", time_scale=1000.0))
+        for k, axis in enumerate("xyz"):
+            phase.add_state(f"r{axis}", units="m", initial=float(start.position[k]) if name != "far" else None,
+                            scale=planet.radius, description=f"inertial position {axis}")
+        for k, axis in enumerate("xyz"):
+            phase.add_state(f"v{axis}", units="m/s", initial=float(start.velocity[k]) if name != "far" else None,
+                            scale=V_UNIT, description=f"inertial velocity {axis}")
+        phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if name != "far" else None,
+                        scale=m0, description="mass")
+        phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, description="thrust along body +X")
+        for c in ("qx", "qy", "qz", "qw"):
+            phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0,
+                              description="Hamilton body→inertial quaternion (ROS order)")
+        if relax:
+            phase.add_control(SLACK, units="Pa", lower=0.0, upper=q_max, scale=0.01 * q_max, guess=0.0,
+                              description="dynamic-pressure relaxation (exact L1 penalty)")
+
+        def _fq(x, u):
+            return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
+                                     planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+
+        @phase.dynamics
+        def rocket(t, x, u, p):
+            rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T,
+                                           (u.qx, u.qy, u.qz, u.qw), planet=planet, atmosphere=atmosphere,
+                                           aerodynamics=aerodynamics, exhaust_velocity=v_exit)
+            out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
+            out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
+            out["m"] = rates.mass_rate
+            return out
+
+        phase.add_path_constraint("unit quaternion |q|^2 = 1",
+                                  lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
+                                  lower=1.0, upper=1.0)
+        if relax:
+            phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
+                                      lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,
+                                      upper=q_max, units="Pa")
+            weight = config.q_relaxation_weight
+            phase.lagrange(lambda t, x, u, p: -weight * u.q_slack / q_max)
+        else:
+            phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
+                                      upper=q_max, units="Pa")
+        phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
+                                  lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)),
+                                  upper=a_max ** 2, units="m^2/s^4")
+    names = [name for name, _, _ in layout]
+    if len(names) == 2:
+        problem.link("near", "far", continuous=list(STATES))
+    last = names[-1]
+    scales = (target.radius ** 2, target.speed ** 2, target.radius * target.speed, target.radius * target.speed)
+    labels = ("burnout radius |R|^2 = R_f^2", "burnout speed |V|^2 = V_f^2",
+              "burnout flight-path angle R.V = R_f V_f sin(gamma_f)",
+              "burnout inclination h_z = R_f V_f cos(gamma_f) cos(i_f)")
+    for k, (label, scale) in enumerate(zip(labels, scales)):
+        problem.add_boundary_constraint(
+            label, (lambda k, scale: lambda ev: terminal_constraint_residuals(
+                ev[last].final.rx, ev[last].final.ry, ev[last].final.rz, ev[last].final.vx, ev[last].final.vy,
+                ev[last].final.vz, target)[k] / scale)(k, scale), equals=0.0, scale=1.0)
+    problem.mayer(lambda ev: ev[last].final.m / m0)
+    return problem
+
+
+def guidance_mesh(problem: Problem, config: AscentGuidanceConfig) -> Mesh:
+    if config.near_duration is None:
+        return Mesh.of(ascent=PhaseMesh.uniform(config.far_points, config.far_segments))
+    return Mesh.of(near=PhaseMesh.uniform(config.near_points, 1),
+                   far=PhaseMesh.uniform(config.far_points, config.far_segments))
+
+
+class AscentGuidanceProblem(GuidanceProblem):
+    """Adapter between the engine and the 3-D ascent NLP (built once here)."""
+
+    horizon = "shrinking"
+
+    def __init__(self, mission: AscentMission, config: AscentGuidanceConfig = AscentGuidanceConfig(), *,
+                 warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
+                 preflight: Solution | None = None):
+        self.mission, self.config = mission, config
+        self.problem = build_ascent_guidance_problem(mission, config)
+        self.name = self.problem.name
+        self.mesh = guidance_mesh(self.problem, config)
+        self.phase_names = tuple(p.name for p in self.problem.phases)
+        self.state_names = STATES
+        self.control_names = COMMAND_CONTROLS
+        self.relaxed = config.q_relaxation_weight > 0.0
+        vehicle = mission.vehicle
+        self.max_thrust = vehicle.max_thrust
+        self.dry_mass, self.initial_mass = vehicle.stage_mass_bounds(0)
+        self.q_max = mission.limits.max_dynamic_pressure
+        transcribed = transcribe(self.problem, self.mesh, TranscriptionOptions())
+        apply_extras(transcribed, NlpExtras(monotone_decreasing=tuple((n, "m") for n in self.phase_names)))
+        self.solver = Solver(transcribed, solver_options, warm_options or WarmStartOptions.real_time())
+        self._preflight = preflight
+        self._liftoff = launch_initial_state(mission.launch_site, vehicle.planet)
+        # numpy guidance model for delay compensation and cutoff prediction (same physics as the NLP:
+        # exact US 1976 instead of its B-spline, the guidance aerodynamics without dispersions)
+        self._atmosphere = UsStandardAtmosphere1976()
+        self._aero = aero_model(config.aero, smooth=False)
+
+    # -- set-up ---------------------------------------------------------------------------------------
+    def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
+        values = dict(zip(("rx", "ry", "rz"), map(float, state.position)))
+        values.update(zip(("vx", "vy", "vz"), map(float, state.velocity)))
+        # the NLP's mass bounds must hold at the fixed first node
+        values["m"] = min(max(float(state.mass), self.dry_mass * (1.0 + 1e-9)), self.initial_mass)
+        return values
+
+    def state_vector(self, state: MeasuredState) -> np.ndarray:
+        return np.concatenate([state.position, state.velocity, [state.mass]])
+
+    def measurement_from_vector(self, template: MeasuredState, t: float, x: np.ndarray) -> MeasuredState:
+        return MeasuredState(time=t, position=x[:3], velocity=x[3:6], mass=float(x[6]),
+                             sequence=template.sequence, frame_id=template.frame_id)
+
+    def initial_guess(self):
+        """The pre-flight plan: Rea's bootstrap (App. E guess → 10 → 20 points, limits added) on the thesis
+        problem, resampled onto this mesh."""
+        if self._preflight is None:
+            from ps_guidance.problems.rea import ascent_single_stage
+            from ps_guidance.problems.rea.guess import cold_start
+            self._preflight = cold_start(ascent_single_stage, 20, setup_kwargs={"aero": self.config.aero}).solution
+        reference = self._preflight
+        tf = reference.phases[-1].tf
+        times = self._phase_times(0.0, tf)
+        guess = shifted_guess(reference, self.mesh, times)
+        for pg in guess.phases.values():      # the thesis problem has no slack control
+            if self.relaxed:
+                pg.controls[SLACK] = np.zeros_like(pg.controls["T"])
+        # primal only: the thesis NLP's multipliers do not fit this one
+        phases = {n: type(pg)(pg.t0, pg.tf, pg.states, pg.controls, None) for n, pg in guess.phases.items()}
+        return type(guess)(self.mesh, phases, {}, None)
+
+    def _near_length(self, t0: float, tf: float) -> float:
+        return min(self.config.near_duration, self.config.near_fraction_cap * max(tf - t0, 0.0))
+
+    def _phase_times(self, t0: float, tf: float) -> dict[str, tuple[float, float]]:
+        if self.config.near_duration is None:
+            return {"ascent": (t0, tf)}
+        split = t0 + self._near_length(t0, tf)
+        return {"near": (t0, split), "far": (split, tf)}
+
+    def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None, *,
+                  first: bool = False) -> dict[str, tuple[float, float]]:
+        solver, first_phase = self.solver, self.phase_names[0]
+        tf_previous = self.final_time(previous) if previous is not None else 960.0
+        times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
+        solver.fix_initial_state(first_phase, states)
+        tf_bounds = (times[self.phase_names[-1]][0] + 0.05, self.config.tf_max)
+        if self.config.near_duration is None:
+            solver.set_time("ascent", t0=t0, tf=tf_bounds)
+        else:
+            solver.set_time("near", t0=t0, tf=times["near"][1])
+            solver.set_time("far", t0=(0.0, self.config.tf_max), tf=tf_bounds)
+        liftoff = {"T": self.max_thrust, "qx": self._liftoff.quaternion[0], "qy": self._liftoff.quaternion[1],
+                   "qz": self._liftoff.quaternion[2], "qw": self._liftoff.quaternion[3]}
+        for name, value in liftoff.items():
+            low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
+            solver.set_control_bounds(first_phase, name, low, high, where="initial")
+        return times
+
+    def relaxation(self, solution: Solution) -> float:
+        if not self.relaxed:
+            return 0.0
+        return max(float(np.max(p.controls[SLACK])) for p in solution.phases) / self.q_max
+
+    # -- commands -------------------------------------------------------------------------------------
+    def node_commands(self, solution: Solution):
+        times = np.concatenate([p.time for p in solution.phases])
+        thrust = np.concatenate([p.controls["T"] for p in solution.phases])
+        quats = np.concatenate([np.column_stack([p.controls[c] for c in ("qx", "qy", "qz", "qw")])
+                                for p in solution.phases])
+        return times, thrust, quats
+
+    # -- prediction and cutoff -------------------------------------------------------------------------
+    def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        if x[6] <= self.dry_mass:
+            thrust = 0.0
+        return truth_dynamics(t, x, np.concatenate([[thrust], quaternion]), self.mission.vehicle,
+                              self._atmosphere, self._aero)
+
+    def cutoff_function(self, t: float, x: np.ndarray) -> float:
+        """|V| − V_f: cut off when the insertion speed is reached (the burnout speed is the condition the
+        remaining burn controls most directly; radius and direction are what the last re-solves aimed)."""
+        return float(np.linalg.norm(x[3:6]) - self.mission.target.speed)
+
+
+__all__ = ["AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE", "build_ascent_guidance_problem",
+           "guidance_mesh"]

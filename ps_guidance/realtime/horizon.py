@@ -1,0 +1,132 @@
+"""What the guidance engine needs from a problem, and the time shift of a previous plan.
+
+A :class:`GuidanceProblem` wraps one built :class:`~ps_guidance.solve.Solver` (the NLP is built once and
+only its bounds change between cycles) and answers the questions the engine asks each cycle:
+
+* which NLP state values a measured state means (``states_from_measurement``);
+* how to set the horizon for a solve that starts at ``t0`` (``configure``): a **shrinking** horizon to
+  insertion (launch: t0 moves, t_f stays free) or a **receding** fixed-length one (regulation: t_f = t0 + H);
+* which phase times the shifted warm start lives on (``configure`` returns them);
+* the command content of a solution: thrust and attitude at the nodes, the plan's thrust interpolant;
+* how to predict the state a short time ahead with the guidance model (delay compensation), and the
+  target condition for the terminal cutoff.
+
+:func:`shifted_guess` moves a previous solution onto new phase times, primal values **and** dual densities,
+evaluating the whole multi-phase plan (a new near-term phase that reaches into the old far phase reads the
+old far phase, not a clamped end value).
+"""
+from __future__ import annotations
+
+from typing import Callable, Mapping
+
+import numpy as np
+
+from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver
+
+from .types import MeasuredState
+
+
+def _evaluate_plan(solution: Solution, t: np.ndarray, what: str) -> dict[str, np.ndarray]:
+    """States+controls (``what="values"``) or dual densities (``"densities"``) of a multi-phase solution at
+    times ``t``: each time is read from the first phase whose [t0, tf] holds it; times past the end read the
+    last phase (clamped there), times before the start the first phase."""
+    phases = solution.phases
+    owner = np.full(t.size, len(phases) - 1)
+    for index in range(len(phases) - 1, -1, -1):
+        owner[t <= phases[index].tf] = index
+    out: dict[str, np.ndarray] = {}
+    for index in np.unique(owner):
+        phase = phases[index]
+        mask = owner == index
+        values = phase.interpolate(t[mask]) if what == "values" else phase.interpolate_densities(t[mask])
+        for name, array in values.items():
+            out.setdefault(name, np.empty(t.size))[mask] = array
+    return out
+
+
+def shifted_guess(solution: Solution, mesh, times: Mapping[str, tuple[float, float]]) -> Guess:
+    """The previous ``solution`` on phase times ``times`` (same phases and variable names), primal and dual.
+
+    Used for every warm re-solve: the horizon has moved by one guidance period (and the near-term phase
+    boundaries with it), so node i of the new NLP is a different time than node i of the old one; reusing
+    the raw vectors would ask IPOPT to start from a trajectory displaced by one period.
+    """
+    phases = {}
+    state_names = solution.phases[0].state_names
+    control_names = solution.phases[0].control_names
+    for name, (t0, tf) in times.items():
+        t = t0 + (tf - t0) * mesh[name].collocation_fractions
+        values = _evaluate_plan(solution, t, "values")
+        densities = _evaluate_plan(solution, t, "densities") if solution.phases[0].dual_densities else None
+        phases[name] = PhaseGuess(float(t0), float(tf), {n: values[n] for n in state_names},
+                                  {n: values[n] for n in control_names}, densities)
+    return Guess(mesh, phases, dict(solution.static_parameters), dict(solution.boundary_multipliers))
+
+
+class GuidanceProblem:
+    """Base class of the engine's problem adapters (see the module docstring). Subclasses set the
+    attributes below and implement the methods."""
+
+    name: str
+    solver: Solver
+    phase_names: tuple[str, ...]
+    state_names: tuple[str, ...]            # NLP state names, in MeasuredState order
+    control_names: tuple[str, ...]          # controls exported in plan snapshots
+    max_thrust: float
+    horizon: str = "shrinking"              # "shrinking" (to insertion) or "receding" (fixed length)
+
+    # -- solve set-up ---------------------------------------------------------------------------------
+    def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
+        raise NotImplementedError
+
+    def state_vector(self, state: MeasuredState) -> np.ndarray:
+        """The measured state as the numpy vector :meth:`propagate` integrates."""
+        raise NotImplementedError
+
+    def measurement_from_vector(self, template: MeasuredState, t: float, x: np.ndarray) -> MeasuredState:
+        raise NotImplementedError
+
+    def initial_guess(self):
+        """Guess of the cold (pre-flight) solve: a Solution, a Guess or None."""
+        return None
+
+    def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None,
+                  *, first: bool = False) -> dict[str, tuple[float, float]]:
+        """Set bounds for a solve starting at ``t0`` from ``states``; return the phase times
+        {phase: (t0, tf)} on which to shift ``previous``."""
+        raise NotImplementedError
+
+    def relaxation(self, solution: Solution) -> float:
+        """How much a path limit had to be relaxed in ``solution`` (0 when not at all), as a fraction of
+        the limit."""
+        return 0.0
+
+    # -- commands -------------------------------------------------------------------------------------
+    def node_commands(self, solution: Solution):
+        """(times, thrust, quaternions (n, 4)) at the plan's nodes, time-ordered; knots may repeat."""
+        raise NotImplementedError
+
+    def thrust_interpolant(self, solution: Solution) -> Callable[[float], float]:
+        """Thrust between nodes from the plan's own interpolant (the LGL polynomial of each segment)."""
+        def thrust(t: float) -> float:
+            return float(solution.interpolate(t)["T"][0])
+        return thrust
+
+    def thrust_direction(self, quaternion: np.ndarray) -> np.ndarray:
+        from ps_guidance.models.attitude import rotate
+        return rotate(quaternion, (1.0, 0.0, 0.0))
+
+    def final_time(self, solution: Solution) -> float:
+        return float(solution.phases[-1].tf)
+
+    # -- prediction and cutoff -------------------------------------------------------------------------
+    def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        """Guidance-model state rate (numpy) for delay compensation and cutoff prediction."""
+        raise NotImplementedError
+
+    def cutoff_function(self, t: float, x: np.ndarray) -> float:
+        """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""
+        raise NotImplementedError
+
+
+__all__ = ["GuidanceProblem", "shifted_guess"]

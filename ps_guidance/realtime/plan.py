@@ -1,0 +1,139 @@
+"""A plan being flown: an immutable object that turns mission time into a command.
+
+Built once per successful solve (in the engine's worker thread) and then only read, so ``command(t)``
+needs no lock: the engine swaps plans by assigning one reference.
+
+Commands between nodes:
+
+* thrust: ``"lgl"`` — the plan's own interpolant (the LGL polynomial of each segment, what the
+  collocation actually represents); ``"spline"`` — a cubic spline through the nodal values (Rea §8.1).
+  Either is clipped to [0, T_max].
+* attitude: ``"quaternion"`` — sign-continuous component spline, normalised (ours);
+  ``"euler"`` — 3-2-1 Euler-angle splines (Rea §8.1). See :mod:`.attitude_interp`.
+* coasts: where the plan's thrust stays below ``coast_threshold`` · T_max the command is zero thrust,
+  status COAST, and the attitude slews smoothly from the burnout attitude to the next ignition attitude
+  (or holds it when the plan ends in the coast).
+* cutoff: at and after ``cutoff_time`` thrust is zero, status CUTOFF, attitude held.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .attitude_interp import EulerSpline, QuaternionSpline, smooth_slew
+from .types import Command, CommandStatus, PlanSnapshot
+
+
+@dataclass(frozen=True, eq=False)
+class Coast:
+    start: float
+    end: float
+    attitude_start: np.ndarray
+    attitude_end: np.ndarray
+
+
+def find_coasts(thrust: Callable[[float], float], attitude: Callable[[float], np.ndarray], t0: float, t1: float,
+                threshold: float, samples: int = 600) -> tuple[Coast, ...]:
+    """Intervals of [t0, t1] where the thrust interpolant is below ``threshold`` (sampled densely)."""
+    if t1 <= t0:
+        return ()
+    t = np.linspace(t0, t1, samples)
+    low = np.array([thrust(x) < threshold for x in t])
+    coasts, i = [], 0
+    while i < t.size:
+        if not low[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < t.size and low[j + 1]:
+            j += 1
+        start, end = t[i], t[j]
+        if end - start > 2.0 * (t1 - t0) / samples:     # ignore isolated dips of one sample
+            coasts.append(Coast(float(start), float(end), attitude(start), attitude(end)))
+        i = j + 1
+    return tuple(coasts)
+
+
+@dataclass(frozen=True, eq=False)
+class ActivePlan:
+    """One plan as flown (see the module docstring)."""
+
+    snapshot: PlanSnapshot
+    solution: object                   # the core Solution (warm start of the next solve)
+    t_start: float
+    t_end: float
+    max_thrust: float
+    thrust: Callable[[float], float]
+    attitude: Callable[[float], np.ndarray]
+    direction: Callable[[np.ndarray], np.ndarray]
+    coasts: tuple[Coast, ...] = ()
+    cutoff_time: float | None = None
+    status: CommandStatus = CommandStatus.OK
+    reason: str = ""
+
+    @classmethod
+    def build(cls, snapshot: PlanSnapshot, solution, node_times, node_thrust, node_quaternions, *, max_thrust: float,
+              direction, thrust_mode: str = "lgl", attitude_mode: str = "quaternion",
+              thrust_interpolant=None, coast_threshold: float = 1e-3, status=CommandStatus.OK,
+              reason: str = "", cutoff_time: float | None = None) -> "ActivePlan":
+        t = np.asarray(node_times, dtype=float)
+        if thrust_mode == "lgl" and thrust_interpolant is not None:
+            raw = thrust_interpolant
+        else:
+            keep = np.ones(t.size, dtype=bool)
+            keep[:-1] = np.diff(t) > 1e-9
+            spline = CubicSpline(t[keep], np.asarray(node_thrust)[keep])
+            raw = lambda x: float(spline(x))
+        t0, t1 = float(t[0]), float(t[-1])
+
+        def thrust(x: float) -> float:
+            return min(max(raw(min(max(x, t0), t1)), 0.0), max_thrust)
+
+        attitude = (QuaternionSpline if attitude_mode == "quaternion" else EulerSpline)(t, node_quaternions)
+        coasts = find_coasts(thrust, attitude, t0, t1, coast_threshold * max_thrust) if coast_threshold > 0 else ()
+        return cls(snapshot, solution, t0, t1, max_thrust, thrust, attitude, direction, coasts, cutoff_time,
+                   CommandStatus(status), reason)
+
+    def with_status(self, status: CommandStatus, reason: str = "") -> "ActivePlan":
+        return replace(self, status=CommandStatus(status), reason=reason)
+
+    def with_cutoff(self, cutoff_time: float | None) -> "ActivePlan":
+        return replace(self, cutoff_time=cutoff_time)
+
+    def coast_at(self, t: float) -> Coast | None:
+        for coast in self.coasts:
+            if coast.start <= t <= coast.end:
+                return coast
+        return None
+
+    def command(self, t: float) -> Command:
+        snap = self.snapshot
+        base = dict(time=float(t), plan_id=snap.plan_id, plan_age=float(t - self.t_start),
+                    state_sequence=snap.state_sequence)
+        if self.cutoff_time is not None and t >= self.cutoff_time:
+            q = self.attitude(self.cutoff_time)
+            return Command(status=CommandStatus.CUTOFF, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
+                           reason=f"cutoff at t = {self.cutoff_time:.3f} s", controls={"T": 0.0}, **base)
+        coast = self.coast_at(t)
+        if coast is not None:
+            if coast.end >= self.t_end - 1e-9:
+                q = coast.attitude_start                       # the plan ends coasting: hold
+            else:
+                q = smooth_slew(coast.attitude_start, coast.attitude_end, t, coast.start, coast.end)
+            return Command(status=CommandStatus.COAST, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
+                           reason="zero-thrust arc: slewing to the next ignition attitude", controls={"T": 0.0},
+                           **base)
+        q = self.attitude(t)
+        thrust = self.thrust(t)
+        reason = self.reason
+        if t > self.t_end:
+            reason = (reason + "; " if reason else "") + "past the end of the plan: holding its last command"
+        return Command(status=self.status, thrust=thrust, thrust_direction=self.direction(q), attitude=q,
+                       reason=reason, controls={"T": thrust, "qx": float(q[0]), "qy": float(q[1]),
+                                                "qz": float(q[2]), "qw": float(q[3])}, **base)
+
+
+__all__ = ["ActivePlan", "Coast", "find_coasts"]
