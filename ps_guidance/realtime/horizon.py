@@ -106,11 +106,13 @@ class GuidanceProblem:
         """(times, thrust, quaternions (n, 4)) at the plan's nodes, time-ordered; knots may repeat."""
         raise NotImplementedError
 
-    def thrust_interpolant(self, solution: Solution) -> Callable[[float], float]:
-        """Thrust between nodes from the plan's own interpolant (the LGL polynomial of each segment)."""
-        def thrust(t: float) -> float:
-            return float(solution.interpolate(t)["T"][0])
-        return thrust
+    thrust_name: str = "T"
+
+    def thrust_interpolant(self, solution: Solution) -> Callable:
+        """Thrust between nodes from the plan's own interpolant (the LGL polynomial of each segment);
+        accepts a time or an array of times."""
+        from .plan import PiecewiseLglInterpolant
+        return PiecewiseLglInterpolant(solution, self.thrust_name)
 
     def thrust_direction(self, quaternion: np.ndarray) -> np.ndarray:
         from ps_guidance.models.attitude import rotate

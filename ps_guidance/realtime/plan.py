@@ -23,8 +23,41 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ps_guidance.lgl import barycentric_matrix, lgl_basis
+
 from .attitude_interp import EulerSpline, QuaternionSpline, smooth_slew
 from .types import Command, CommandStatus, PlanSnapshot
+
+
+class PiecewiseLglInterpolant:
+    """One control of a (multi-phase, multi-segment) solution as its LGL polynomials, precomputed for cheap
+    scalar and vector evaluation (the plan's own interpolant, without building a dict of every variable).
+    Right-continuous at knots, clamped to the plan's span."""
+
+    def __init__(self, solution, name: str):
+        starts, ends, nodes, bary, values = [], [], [], [], []
+        for phase in solution.phases:
+            for seg in phase.segments:
+                basis = lgl_basis(seg.n_points)
+                starts.append(seg.t_start)
+                ends.append(seg.t_end)
+                nodes.append(basis.nodes)
+                bary.append(basis.barycentric)
+                values.append(np.asarray(phase.controls[name][seg.start:seg.stop], dtype=float))
+        self._starts, self._ends = np.array(starts), np.array(ends)
+        self._nodes, self._bary, self._values = nodes, bary, values
+
+    def __call__(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        t = np.clip(t, self._starts[0], self._ends[-1])
+        which = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self._starts) - 1)
+        out = np.empty(t.size)
+        for k in np.unique(which):
+            mask = which == k
+            span = self._ends[k] - self._starts[k]
+            tau = 2.0 * (t[mask] - self._starts[k]) / span - 1.0 if span > 0 else np.zeros(int(mask.sum()))
+            out[mask] = barycentric_matrix(self._nodes[k], tau, self._bary[k]) @ self._values[k]
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,7 +74,7 @@ def find_coasts(thrust: Callable[[float], float], attitude: Callable[[float], np
     if t1 <= t0:
         return ()
     t = np.linspace(t0, t1, samples)
-    low = np.array([thrust(x) < threshold for x in t])
+    low = np.asarray(thrust(t)) < threshold
     coasts, i = [], 0
     while i < t.size:
         if not low[i]:
@@ -85,15 +118,17 @@ class ActivePlan:
         else:
             keep = np.ones(t.size, dtype=bool)
             keep[:-1] = np.diff(t) > 1e-9
-            spline = CubicSpline(t[keep], np.asarray(node_thrust)[keep])
-            raw = lambda x: float(spline(x))
+            raw = CubicSpline(t[keep], np.asarray(node_thrust)[keep])
         t0, t1 = float(t[0]), float(t[-1])
 
+        def thrust_many(x):
+            return np.clip(raw(np.clip(np.asarray(x, dtype=float), t0, t1)), 0.0, max_thrust)
+
         def thrust(x: float) -> float:
-            return min(max(raw(min(max(x, t0), t1)), 0.0), max_thrust)
+            return float(np.atleast_1d(thrust_many(x))[0])
 
         attitude = (QuaternionSpline if attitude_mode == "quaternion" else EulerSpline)(t, node_quaternions)
-        coasts = find_coasts(thrust, attitude, t0, t1, coast_threshold * max_thrust) if coast_threshold > 0 else ()
+        coasts = find_coasts(thrust_many, attitude, t0, t1, coast_threshold * max_thrust) if coast_threshold > 0 else ()
         return cls(snapshot, solution, t0, t1, max_thrust, thrust, attitude, direction, coasts, cutoff_time,
                    CommandStatus(status), reason)
 
@@ -136,4 +171,4 @@ class ActivePlan:
                                                 "qz": float(q[2]), "qw": float(q[3])}, **base)
 
 
-__all__ = ["ActivePlan", "Coast", "find_coasts"]
+__all__ = ["ActivePlan", "Coast", "PiecewiseLglInterpolant", "find_coasts"]
