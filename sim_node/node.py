@@ -45,6 +45,11 @@ SIM_PARAMETERS = (
     ParameterSpec("frame_id", str, "eci", "inertial frame id stamped on states"),
     ParameterSpec("min_state_subscribers", int, 1, "start only when this many subscribers (guidance, "
                   "recorder, ...) listen to /vehicle/state", "", 1, 100),
+    ParameterSpec("truth_aero", str, "tabular", "rea_single_stage: truth aerodynamics (tabular = Rea Case II/IV "
+                  "mismatch against simplified guidance aero)", choices=("tabular", "simplified")),
+    ParameterSpec("thrust_scale", float, 1.0, "rea_single_stage: delivered / commanded thrust", "", 0.5, 1.5),
+    ParameterSpec("isp_scale", float, 1.0, "rea_single_stage: delivered / nominal Isp", "", 0.5, 1.5),
+    ParameterSpec("density_scale", float, 1.0, "rea_single_stage: true / standard density", "", 0.1, 10.0),
     ParameterSpec("min_clock_subscribers", int, 0, "start only when this many subscribers listen to /clock",
                   "", 0, 100),
 )
@@ -70,7 +75,13 @@ def main(args: list[str] | None = None) -> int:
             if self.params["step_s"] > self.params["cycle_s"]:
                 raise ParameterError("step_s must not exceed cycle_s")
             scenario_class = SCENARIOS[self.params["scenario"]]
-            self.scenario = scenario_class(t_final_s=self.params["t_final_s"])
+            options = {"t_final_s": self.params["t_final_s"]}
+            if self.params["scenario"] == "rea_single_stage":
+                options.update(aero=self.params["truth_aero"], thrust_scale=self.params["thrust_scale"],
+                               isp_scale=self.params["isp_scale"], density_scale=self.params["density_scale"])
+            self.scenario = scenario_class(**options)
+            self.scenario_radius = (self.scenario.vehicle.planet.radius if hasattr(self.scenario, "vehicle")
+                                    else 6_378_137.0)
             self.state_pub = self.create_publisher(VehicleState, "/vehicle/state", 10)
             self.clock_pub = self.create_publisher(Clock, "/clock", 10)
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -126,7 +137,8 @@ def main(args: list[str] | None = None) -> int:
                 time.sleep(0.05)
             time.sleep(0.3)   # let the reverse direction of discovery settle too
             t, x, sequence = 0.0, self.scenario.initial_state(), 0
-            thrust_vector, burnt_out = np.zeros(3), False
+            control, burnt_out = None, False
+            max_q, max_accel = 0.0, 0.0
             timeouts, statuses, cycles = 0, {}, 0
             wall_start = time.monotonic()
             next_report = 0.0
@@ -147,20 +159,25 @@ def main(args: list[str] | None = None) -> int:
                     time.sleep(max(0.0, target_wall - time.monotonic()))
                     cmd = self.latest_command
                 if cmd is not None:
-                    thrust_vector = np.array([cmd.thrust_vector.x, cmd.thrust_vector.y, cmd.thrust_vector.z])
                     statuses[cmd.status] = statuses.get(cmd.status, 0) + 1
                     if cmd.status == GuidanceCommand.STATUS_CUTOFF:
                         end = "guidance cutoff"
                         break
+                    if cmd.status not in (GuidanceCommand.STATUS_WAITING,):
+                        control = self.scenario.control_from_command(cmd)
+                if control is None:
+                    raise RuntimeError(f"no usable command for state {sequence}; guidance is not flying")
                 t_cycle_start = t
                 for i in range(n_steps):
-                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, thrust_vector, h)
+                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, control, h)
+                    q_pa, accel_g = self.scenario.monitor(t_cycle_start + (i + 1) * h, x, control)
+                    max_q, max_accel = max(max_q, q_pa), max(max_accel, accel_g)
                 cycles += 1
                 t = cycles * p["cycle_s"]      # no drift from summing steps: cycle k is at exactly k * cycle_s
-                burnt_out = burnt_out or x[6] <= self.scenario.dry_mass_kg
+                burnt_out = burnt_out or x[6] <= self.scenario.burnout_mass_kg
                 end = self.scenario.end_reason(t, x, burnt_out)
                 if t >= next_report:
-                    alt_km = (np.linalg.norm(x[0:3]) - 6_378_137.0) / 1e3
+                    alt_km = (np.linalg.norm(x[0:3]) - self.scenario_radius) / 1e3
                     log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
                              f"m={x[6]:8.1f} kg")
                     next_report = t + 10.0
@@ -168,7 +185,8 @@ def main(args: list[str] | None = None) -> int:
             summary = {"scenario": p["scenario"], "mode": p["mode"], "end": end or "shutdown",
                        "states_published": sequence + 1, "command_timeouts": timeouts,
                        "status_counts": {str(k): v for k, v in sorted(statuses.items())},
-                       "wall_time_s": time.monotonic() - wall_start, **self.scenario.summary(t, x)}
+                       "wall_time_s": time.monotonic() - wall_start, "max_q_pa": max_q,
+                       "max_sensed_accel_g": max_accel, **self.scenario.summary(t, x)}
             self.summary_pub.publish(String(data=json.dumps(summary)))
             return summary
 

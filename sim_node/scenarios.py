@@ -1,8 +1,12 @@
 """Truth models the simulator integrates.
 
-Each scenario owns its state vector, its right-hand side and its end
-conditions. Guidance never imports these: it sees only the VehicleState
-messages the simulator publishes.
+Each scenario owns its state vector x = (r[3] m, v[3] m/s, m kg), its
+right-hand side, how a GuidanceCommand becomes its control, its end
+conditions, what it monitors between steps (q, sensed acceleration) and its
+summary. Guidance never imports these: it sees only the VehicleState
+messages the simulator publishes. The physics comes from
+:mod:`ps_guidance.models` (shared with the guidance model, as in Rea's set-up:
+the truth differs only by the declared model mismatch and dispersions).
 """
 from __future__ import annotations
 
@@ -59,6 +63,125 @@ class VerticalAscent:
                 "final_speed_km_s": np.linalg.norm(v) / 1e3, "final_mass_kg": float(x[6]),
                 "final_mass_fraction": float(x[6]) / self.initial_mass_kg}
 
+    @property
+    def burnout_mass_kg(self) -> float:
+        return self.dry_mass_kg
+
+    def control_from_command(self, command) -> np.ndarray:
+        """The thrust vector (N, inertial) of a GuidanceCommand."""
+        v = command.thrust_vector
+        return np.array([v.x, v.y, v.z])
+
+    def monitor(self, t: float, x: np.ndarray, control: np.ndarray) -> tuple[float, float]:
+        """(dynamic pressure Pa, sensed acceleration g): no atmosphere here."""
+        return 0.0, float(np.linalg.norm(control)) / x[6] / G0
+
+
+@dataclass(frozen=True)
+class ReaSingleStageAscent:
+    """Rea (2001) Ch. 8 single-stage vehicle (Table 8.1) in the Ch. 6 truth model.
+
+    Rotating Earth, co-rotating US 1976 atmosphere, inverse-square gravity, thrust along body +X with the
+    commanded attitude achieved at once (Rea Ch. 6 assumption 1). ``aero`` selects the truth
+    aerodynamics: "tabular" (the generic launcher table; Rea's Cases II/IV mismatch against a guidance
+    model with the simplified aero) or "simplified" (Table 7.3; Cases I/III). Control = (T N, qx, qy, qz,
+    qw) from the command's thrust and attitude. Ends on guidance CUTOFF, propellant exhaustion, ground
+    impact or ``t_final_s``; the summary has the rows of Rea's Tables 8.2-8.5.
+    """
+
+    aero: str = "tabular"
+    t_final_s: float = 1500.0
+    thrust_scale: float = 1.0
+    isp_scale: float = 1.0
+    density_scale: float = 1.0
+
+    def __post_init__(self):
+        from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, Dispersions, SimplifiedAerodynamics,
+                                        TabularAerodynamics, UsStandardAtmosphere1976)
+
+        if self.aero not in ("tabular", "simplified"):
+            raise ValueError(f"aero must be 'tabular' or 'simplified', not {self.aero!r}")
+        mission = REA_SINGLE_STAGE_GUIDANCE
+        object.__setattr__(self, "_mission", mission)
+        object.__setattr__(self, "_atmosphere", UsStandardAtmosphere1976())
+        object.__setattr__(self, "_aero_model", TabularAerodynamics() if self.aero == "tabular"
+                           else SimplifiedAerodynamics())
+        object.__setattr__(self, "_dispersions", Dispersions(thrust_scale=self.thrust_scale,
+                                                             isp_scale=self.isp_scale,
+                                                             density_scale=self.density_scale))
+
+    @property
+    def vehicle(self):
+        return self._mission.vehicle
+
+    @property
+    def burnout_mass_kg(self) -> float:
+        return self.vehicle.final_dry_mass
+
+    def initial_state(self) -> np.ndarray:
+        from ps_guidance.models import launch_initial_state
+
+        s0 = launch_initial_state(self._mission.launch_site, self.vehicle.planet)
+        return np.concatenate([s0.position, s0.velocity, [self.vehicle.initial_mass]])
+
+    def control_from_command(self, command) -> np.ndarray:
+        q = command.attitude
+        return np.array([command.thrust, q.x, q.y, q.z, q.w])
+
+    def derivative(self, t: float, x: np.ndarray, control: np.ndarray) -> np.ndarray:
+        from ps_guidance.models import truth_dynamics
+
+        if x[6] <= self.burnout_mass_kg:           # no propellant: no thrust
+            control = np.array([0.0, *control[1:]])
+        return truth_dynamics(t, x, control, self.vehicle, self._atmosphere, self._aero_model, self._dispersions)
+
+    def monitor(self, t: float, x: np.ndarray, control: np.ndarray) -> tuple[float, float]:
+        from ps_guidance.models import flight_quantities
+
+        thrust = control[0] * self.thrust_scale if x[6] > self.burnout_mass_kg else 0.0
+        q = control[1:] / np.linalg.norm(control[1:])
+        atm = self._atmosphere
+        fq = flight_quantities(tuple(x[0:3]), tuple(x[3:6]), x[6], thrust, tuple(q), planet=self.vehicle.planet,
+                               atmosphere=_ScaledDensity(atm, self.density_scale), aerodynamics=self._aero_model)
+        return float(fq.dynamic_pressure), float(np.linalg.norm(fq.sensed_acceleration)) / G0
+
+    def end_reason(self, t: float, x: np.ndarray, burnt_out: bool) -> str | None:
+        altitude = np.linalg.norm(x[0:3]) - self.vehicle.planet.radius
+        if t >= self.t_final_s - 1e-9:
+            return "time limit"
+        if t > 1.0 and altitude < 0.0:
+            return "ground impact"
+        if burnt_out:
+            return "propellant exhausted"
+        return None
+
+    def summary(self, t: float, x: np.ndarray) -> dict:
+        from ps_guidance.models import orbital_elements, trim_burn_mass_fraction
+
+        planet, target = self.vehicle.planet, self._mission.target
+        elements = orbital_elements(x[0:3], x[3:6], planet.mu)
+        speed = float(np.linalg.norm(x[3:6]))
+        fraction = float(x[6]) / self.vehicle.initial_mass
+        return {"final_time_s": t, "final_altitude_km": (np.linalg.norm(x[0:3]) - planet.radius) / 1e3,
+                "final_speed_km_s": speed / 1e3, "eccentricity": float(elements.eccentricity),
+                "inclination_deg": float(np.degrees(elements.inclination)), "final_mass_kg": float(x[6]),
+                "final_mass_fraction": fraction,
+                "trim_mass_fraction": trim_burn_mass_fraction(fraction, target.speed, speed,
+                                                              self.vehicle.engine.specific_impulse)}
+
+
+class _ScaledDensity:
+    """Atmosphere adapter with dispersed density (speed of sound unchanged)."""
+
+    def __init__(self, base, scale):
+        self.base, self.scale = base, scale
+
+    def density(self, h):
+        return self.base.density(h) * self.scale
+
+    def speed_of_sound(self, h):
+        return self.base.speed_of_sound(h)
+
 
 def rk4_step(f, t: float, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     k1 = f(t, x, u)
@@ -68,4 +191,4 @@ def rk4_step(f, t: float, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-SCENARIOS = {"vertical_ascent": VerticalAscent}
+SCENARIOS = {"vertical_ascent": VerticalAscent, "rea_single_stage": ReaSingleStageAscent}

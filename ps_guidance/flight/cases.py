@@ -1,0 +1,129 @@
+"""Named flights: Rea's Cases I–IV (thesis settings), ours on the same truth models, dispersed variants.
+
+Rea (2001) Ch. 8 (seed note §3.4): single-stage Table 8.1 vehicle, 20 LGL points, simplified aerodynamics
+in the optimizer for all Cases; truth = eq. 8.2 integrated with commands from cubic splines (thrust) and
+cubic Euler-angle splines (attitude); no winds, thrust, mass, atmosphere or navigation errors.
+
+* ``rea-I``   open loop, simplified aero in the truth model.
+* ``rea-II``  open loop, tabular aero in the truth model.
+* ``rea-III`` closed loop, simplified truth: re-optimise from the current state every 50 s, 10 iterations
+  per re-solve, the optimizer delivers instantly; when time-to-go < 50 s fly the rest open loop.
+* ``rea-IV``  as III with tabular truth.
+
+Ours (same truth models; converged re-solves, 1 s cycle, near-term node concentration, delay compensation,
+exact-penalty q relaxation, LGL-interpolant thrust, sign-continuous quaternion splines, cutoff on the
+insertion speed):
+
+* ``ours-III``, ``ours-IV``; ``ours-III-dispersed``, ``ours-IV-dispersed`` draw thrust, Isp, density, wind,
+  initial-state and navigation errors from ``seed`` (see :func:`draw_dispersions`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ps_guidance.models import AltitudeWindProfile, Dispersions, EARTH_REA
+from ps_guidance.realtime.ascent_guidance import REA_GUIDANCE, AscentGuidanceConfig
+from ps_guidance.realtime.engine import EngineConfig
+
+
+@dataclass(frozen=True)
+class FlightCase:
+    """Everything that defines one flight.
+
+    truth_aero : "simplified" or "tabular" (the Case II/IV model mismatch).
+    guidance : mesh/model of the guidance NLP.
+    engine : engine settings (latency, iteration cap, interpolation, cutoff).
+    cycle_s : guidance period; math.inf = open loop (one pre-flight plan).
+    wall_budget_s : wall-time budget per re-solve (None: unlimited, Rea).
+    dispersions : truth-model dispersions.
+    position_error_m, velocity_error_m_s : initial-state error (truth minus nominal), per axis.
+    nav_position_sigma_m, nav_velocity_sigma_m_s, nav_mass_sigma : navigation noise on measured states.
+    step_s : RK4 step of the truth integration (commands re-evaluated at every stage).
+    max_time_s : hard stop of the simulation.
+    """
+
+    name: str
+    description: str
+    truth_aero: str = "simplified"
+    guidance: AscentGuidanceConfig = AscentGuidanceConfig()
+    engine: EngineConfig = EngineConfig()
+    cycle_s: float = 1.0
+    wall_budget_s: float | None = None
+    dispersions: Dispersions = Dispersions()
+    position_error_m: tuple = (0.0, 0.0, 0.0)
+    velocity_error_m_s: tuple = (0.0, 0.0, 0.0)
+    nav_position_sigma_m: float = 0.0
+    nav_velocity_sigma_m_s: float = 0.0
+    nav_mass_sigma: float = 0.0
+    seed: int | None = None
+    step_s: float = 0.05
+    max_time_s: float = 3000.0
+
+    @property
+    def closed_loop(self) -> bool:
+        return math.isfinite(self.cycle_s)
+
+
+REA_ENGINE_OPEN_LOOP = EngineConfig(latency_s=0.0, thrust_mode="spline", attitude_mode="euler", coast_threshold=0.0,
+                                    cutoff_on_target=False, terminal_time_s=0.0)
+REA_ENGINE_CLOSED_LOOP = replace(REA_ENGINE_OPEN_LOOP, max_iter=10, accept_capped_iterate=True, terminal_time_s=50.0)
+
+OURS_LATENCY_S = 0.2          # s: compute latency allowed per cycle (= the re-solve wall budget)
+OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=20, far_segments=1)
+OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
+                           attitude_mode="quaternion", coast_threshold=1e-3)
+
+CASES: dict[str, FlightCase] = {
+    "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",
+                        truth_aero="simplified", guidance=REA_GUIDANCE, engine=REA_ENGINE_OPEN_LOOP, cycle_s=math.inf),
+    "rea-II": FlightCase("rea-II", "Rea Case II: open loop, simplified optimizer / tabular truth",
+                         truth_aero="tabular", guidance=REA_GUIDANCE, engine=REA_ENGINE_OPEN_LOOP, cycle_s=math.inf),
+    "rea-III": FlightCase("rea-III", "Rea Case III: closed loop, 50 s cycle, 10 iterations, simplified/simplified",
+                          truth_aero="simplified", guidance=REA_GUIDANCE, engine=REA_ENGINE_CLOSED_LOOP, cycle_s=50.0),
+    "rea-IV": FlightCase("rea-IV", "Rea Case IV: closed loop, 50 s cycle, 10 iterations, simplified/tabular",
+                         truth_aero="tabular", guidance=REA_GUIDANCE, engine=REA_ENGINE_CLOSED_LOOP, cycle_s=50.0),
+    "ours-III": FlightCase("ours-III", "ours: converged re-solves every 1 s, near-term concentration, "
+                           "simplified/simplified", truth_aero="simplified", guidance=OURS_GUIDANCE,
+                           engine=OURS_ENGINE, cycle_s=1.0, wall_budget_s=OURS_LATENCY_S),
+    "ours-IV": FlightCase("ours-IV", "ours: converged re-solves every 1 s, near-term concentration, "
+                          "simplified/tabular", truth_aero="tabular", guidance=OURS_GUIDANCE, engine=OURS_ENGINE,
+                          cycle_s=1.0, wall_budget_s=OURS_LATENCY_S),
+}
+DISPERSED = ("ours-III-dispersed", "ours-IV-dispersed")
+
+
+def draw_dispersions(case: FlightCase, seed: int) -> FlightCase:
+    """A dispersed copy of ``case`` (uniform/normal draws from ``seed``, 1-sigma or bound values below):
+
+    thrust ±2 %, Isp ±1 % (uniform); density ±10 % (uniform); wind: east/north profile with a jet of up to
+    40 m/s between 8 and 15 km, zero at the ground and above 25 km; initial position 10 m and velocity
+    0.5 m/s per axis (normal); navigation noise 2 m, 0.02 m/s, 0.1 % mass (normal, every measurement)."""
+    rng = np.random.default_rng(seed)
+    peak_east, peak_north = rng.uniform(-40.0, 40.0), rng.uniform(-20.0, 20.0)
+    jet = rng.uniform(8e3, 15e3)
+    altitudes = [0.0, 0.5 * jet, jet, jet + 5e3, 25e3, 1e6]
+    shape = np.array([0.0, 0.5, 1.0, 0.5, 0.0, 0.0])
+    wind = AltitudeWindProfile(altitudes, peak_east * shape, peak_north * shape, EARTH_REA.radius)
+    dispersions = Dispersions(thrust_scale=1.0 + rng.uniform(-0.02, 0.02), isp_scale=1.0 + rng.uniform(-0.01, 0.01),
+                              density_scale=1.0 + rng.uniform(-0.10, 0.10), wind=wind)
+    return replace(case, name=f"{case.name}-dispersed", seed=seed, dispersions=dispersions,
+                   description=case.description + f"; dispersed (seed {seed})",
+                   position_error_m=tuple(rng.normal(0.0, 10.0, 3)), velocity_error_m_s=tuple(rng.normal(0.0, 0.5, 3)),
+                   nav_position_sigma_m=2.0, nav_velocity_sigma_m_s=0.02, nav_mass_sigma=1e-3)
+
+
+def case_named(name: str, seed: int | None = None) -> FlightCase:
+    """``rea-I`` … ``ours-IV``, or ``ours-III-dispersed`` / ``ours-IV-dispersed`` with ``seed`` (default 0).
+    A ``seed`` given for a nominal case disperses it too."""
+    if name in DISPERSED:
+        return draw_dispersions(CASES[name.removesuffix("-dispersed")], 0 if seed is None else seed)
+    if name not in CASES:
+        raise KeyError(f"unknown case {name!r}; known: {', '.join(list(CASES) + list(DISPERSED))}")
+    case = CASES[name]
+    return case if seed is None else draw_dispersions(case, seed)
+
+
+__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_ENGINE", "OURS_GUIDANCE", "case_named", "draw_dispersions"]

@@ -1,0 +1,321 @@
+"""The real-time pseudospectral guidance engine (no ROS): measured state in, plan and commands out.
+
+Interface the ROS guidance node wraps::
+
+    engine = GuidanceEngine(problem_adapter, EngineConfig(latency_s=0.2))
+    snapshot = engine.initialize(state)             # cold (pre-flight) solve
+    snapshot = engine.replan(state, wall_budget_s)  # worker thread, every guidance period
+    command = engine.command_at(t)                  # any thread, any rate: cheap interpolation
+    engine.current_plan                             # the ActivePlan being flown
+
+Each ``replan``:
+
+1. **Delay compensation** (Yan §2.3.4): the plan it produces starts at t_s = state.time + latency, the time
+   at which it will be available. The measured state is propagated to t_s with the guidance model and the
+   commands of the plan being flown, and the NLP is solved from that predicted state.
+2. **Horizon**: the adapter fixes the first node to the predicted state and moves the phase times
+   (shrinking to insertion, or receding with a fixed length). Nothing is rebuilt.
+3. **Warm start**: the last *good* solution shifted onto the new horizon, primal and dual
+   (:func:`~.horizon.shifted_guess`), into the warm IPOPT instance (mu_init 1e-7, pushes 1e-9).
+4. **Deadline**: IPOPT gets the wall budget left after steps 1–3 (checked every iteration). On timeout,
+   failure, or an unusable state the engine keeps flying the previous plan and says so
+   (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing.
+5. **Relaxation**: a solve that needed the q slack (the state already violates q) is flown and reported
+   INFEASIBLE_RELAXED.
+6. **Swap**: the new :class:`~.plan.ActivePlan` is published by a single reference assignment of an
+   immutable (plan, previous plan) pair; ``command_at`` reads that pair once, so it never sees half a
+   plan, and until t_s it keeps using the previous plan (the vehicle flies it while the solve runs).
+7. **Terminal phase**: once the time-to-go is below ``terminal_time_s`` the engine stops re-solving, and
+   each call refines the cutoff time by integrating the guidance model from the measured state with the
+   plan's commands to the target condition; ``command_at`` then says CUTOFF from that time on.
+"""
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ps_guidance.solve import SolveStatus
+
+from .horizon import GuidanceProblem, shifted_guess
+from .plan import ActivePlan
+from .types import IDENTITY_QUATERNION, Command, CommandStatus, MeasuredState, PlanSnapshot
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    """Engine settings.
+
+    latency_s : expected compute latency; plans start at state.time + latency_s (0: Rea's instantaneous
+        optimizer).
+    max_iter : IPOPT iteration cap per re-solve (Rea Cases III/IV: 10); None = converge (budget permitting).
+    accept_capped_iterate : fly the iterate a capped solve stops at (Rea's scheme) instead of falling back.
+    terminal_time_s : stop re-solving when the time-to-go is below this.
+    cutoff_on_target : in the terminal phase cut off on the adapter's target condition; False = at the
+        plan's final time (Rea: "fly the rest open-loop").
+    thrust_mode, attitude_mode : command interpolation between nodes ("lgl"/"spline", "quaternion"/"euler").
+    coast_threshold : thrust below this fraction of T_max is a coast (COAST, zero thrust, smooth slew).
+    relaxation_tolerance : slack (fraction of the limit) above which a plan counts as relaxed.
+    shift_warm_start : shift the previous solution onto the new horizon (else reuse its raw vectors).
+    prediction_step_s : RK4 step of the delay and cutoff predictions.
+    cold_max_iter : iteration cap of the pre-flight solve.
+    """
+
+    latency_s: float = 0.0
+    max_iter: int | None = None
+    accept_capped_iterate: bool = False
+    terminal_time_s: float = 3.0
+    cutoff_on_target: bool = True
+    thrust_mode: str = "lgl"
+    attitude_mode: str = "quaternion"
+    coast_threshold: float = 1e-3
+    relaxation_tolerance: float = 1e-3
+    shift_warm_start: bool = True
+    prediction_step_s: float = 0.05
+    cold_max_iter: int = 3000
+
+
+@dataclass(frozen=True)
+class ReplanRecord:
+    """Book-keeping of one engine call (for reports and benches)."""
+
+    time: float
+    status: CommandStatus
+    solver_status: str
+    iterations: int
+    solve_time_s: float        # IPOPT call, wall
+    wall_time_s: float         # whole replan call, wall
+    budget_s: float | None
+    deadline_missed: bool
+    relaxation: float
+    solved: bool               # False in the terminal phase (no NLP solved)
+
+
+class GuidanceEngine:
+    """See the module docstring."""
+
+    def __init__(self, problem: GuidanceProblem, config: EngineConfig = EngineConfig()):
+        self.problem = problem
+        self.config = config
+        self._active: tuple[ActivePlan, ActivePlan | None] | None = None
+        self._good = None                 # last successful core Solution (warm-start source)
+        self._solve_lock = threading.Lock()
+        self._next_plan_id = 1
+        self.records: list[ReplanRecord] = []
+        self.terminal = False
+
+    # ---- public interface -------------------------------------------------------------------------
+    @property
+    def current_plan(self) -> ActivePlan | None:
+        active = self._active
+        return None if active is None else active[0]
+
+    def initialize(self, state: MeasuredState) -> PlanSnapshot:
+        """Cold (pre-flight) solve from ``state``; raises if no plan can be found (nothing to fly)."""
+        with self._solve_lock:
+            started = time.perf_counter()
+            reason = state.invalid_reason()
+            if reason is not None:
+                raise ValueError(f"cannot initialise guidance from an invalid state: {reason}")
+            adapter = self.problem
+            states = adapter.states_from_measurement(state)
+            adapter.configure(state.time, states, None, first=True)
+            solution = adapter.solver.solve(adapter.initial_guess(), warm=False, max_iter=self.config.cold_max_iter,
+                                            costates=False)
+            if not solution.success:
+                raise RuntimeError(f"pre-flight solve failed: {solution.summary()}")
+            self._good = solution
+            plan = self._make_plan(solution, state, self._status_of(solution), "")
+            self._active = (plan, None)
+            self.terminal = False
+            self._record(state.time, plan.status, solution, started, None, solved=True)
+            return plan.snapshot
+
+    def replan(self, state: MeasuredState, wall_budget_s: float | None = None) -> PlanSnapshot:
+        """Warm re-solve from ``state`` within ``wall_budget_s`` (see the module docstring)."""
+        with self._solve_lock:
+            started = time.perf_counter()
+            if self._active is None:
+                return self.initialize(state)
+            plan = self._active[0]
+            reason = state.invalid_reason()
+            if reason is not None:
+                return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None)
+            t_start = state.time + self.config.latency_s
+            adapter = self.problem
+            if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
+                return self._terminal_update(state, started, wall_budget_s)
+            predicted = self._predict(state, t_start)
+            states = adapter.states_from_measurement(predicted)
+            times = adapter.configure(t_start, states, self._good)
+            guess = (shifted_guess(self._good, adapter.solver.transcribed.mesh, times)
+                     if self.config.shift_warm_start else self._good)
+            remaining = None
+            if wall_budget_s is not None:
+                remaining = max(wall_budget_s - (time.perf_counter() - started), 1e-3)
+            solution = adapter.solver.solve(guess, max_wall_time=remaining, max_iter=self.config.max_iter,
+                                            costates=False)
+            capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
+                         and np.isfinite(solution.objective))
+            if not (solution.success or capped_ok):
+                why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
+                return self._fallback(state, why, started, wall_budget_s, solution)
+            if solution.success:
+                self._good = solution
+            elif capped_ok:
+                self._good = solution      # Rea flew (and restarted from) the capped iterate
+            status = self._status_of(solution)
+            note = "" if solution.success else f"capped iterate ({solution.iterations} it, not converged)"
+            new_plan = self._make_plan(solution, predicted, status, note)
+            self._active = (new_plan, plan)
+            self._record(state.time, status, solution, started, wall_budget_s, solved=True)
+            return new_plan.snapshot
+
+    def step(self, state: MeasuredState, wall_budget_s: float | None = None) -> tuple[Command, PlanSnapshot]:
+        """Re-plan from ``state`` and return the command for ``state.time`` with the resulting plan."""
+        snapshot = self.replan(state, wall_budget_s)
+        return self.command_at(state.time), snapshot
+
+    def command_at(self, t: float) -> Command:
+        """The command at mission time ``t`` from the plan being flown (cheap; safe from any thread)."""
+        active = self._active
+        if active is None:
+            return Command(time=float(t), status=CommandStatus.WAITING, thrust=0.0,
+                           thrust_direction=np.array([1.0, 0.0, 0.0]), attitude=IDENTITY_QUATERNION,
+                           reason="guidance not initialised")
+        plan, previous = active
+        if previous is not None and t < plan.t_start:
+            command = previous.command(t)
+            if plan.cutoff_time is not None and t >= plan.cutoff_time:
+                command = plan.command(t)
+            return command
+        return plan.command(t)
+
+    # ---- internals --------------------------------------------------------------------------------
+    def _status_of(self, solution) -> CommandStatus:
+        relaxation = self.problem.relaxation(solution)
+        return CommandStatus.INFEASIBLE_RELAXED if relaxation > self.config.relaxation_tolerance else CommandStatus.OK
+
+    def _make_plan(self, solution, state: MeasuredState, status: CommandStatus, reason: str) -> ActivePlan:
+        adapter = self.problem
+        times, thrust, quats = adapter.node_commands(solution)
+        plan_id = self._next_plan_id
+        self._next_plan_id += 1
+        states = np.column_stack([np.concatenate([p.states[n] for p in solution.phases]) for n in adapter.state_names])
+        controls = np.column_stack([np.concatenate([p.controls[n] for p in solution.phases])
+                                    for n in adapter.control_names])
+        starts, count = [], 0
+        for p in solution.phases:
+            starts.append(count)
+            count += p.time.size
+        snapshot = PlanSnapshot(
+            plan_id=plan_id, status=status, problem=adapter.name, solver_status=solution.status.value,
+            iterations=solution.iterations, solve_time=solution.solve_time_s, objective=solution.objective,
+            max_defect=solution.max_defect, state_names=tuple(adapter.state_names),
+            control_names=tuple(adapter.control_names), times=times, states=states, controls=controls,
+            phase_start_index=tuple(starts), state_sequence=state.sequence)
+        if status == CommandStatus.INFEASIBLE_RELAXED:
+            reason = (reason + "; " if reason else "") + (
+                f"path limit relaxed by {100 * adapter.relaxation(solution):.2f} % (state already violates it)")
+        cutoff = None if self.config.cutoff_on_target else adapter.final_time(solution)
+        return ActivePlan.build(snapshot, solution, times, thrust, quats, max_thrust=adapter.max_thrust,
+                                direction=adapter.thrust_direction, thrust_mode=self.config.thrust_mode,
+                                attitude_mode=self.config.attitude_mode,
+                                thrust_interpolant=adapter.thrust_interpolant(solution),
+                                coast_threshold=self.config.coast_threshold, status=status, reason=reason,
+                                cutoff_time=cutoff)
+
+    def _fallback(self, state, why: str, started: float, budget, solution) -> PlanSnapshot:
+        plan, previous = self._active
+        covers = plan.t_end >= state.time + self.config.latency_s
+        status = CommandStatus.FALLBACK_PREVIOUS_PLAN if covers else CommandStatus.SOLVER_FAILED
+        flown = plan.with_status(status, f"{why}: flying plan {plan.snapshot.plan_id}"
+                                 + ("" if covers else " past its end"))
+        self._active = (flown, previous)
+        self._record(state.time, status, solution, started, budget, solved=solution is not None)
+        snap = plan.snapshot
+        return PlanSnapshot(**{**snap.__dict__, "status": status})
+
+    def _terminal_update(self, state: MeasuredState, started: float, budget) -> PlanSnapshot:
+        """No more re-solves: refine the cutoff time from the measured state (or, for Rea's open-loop end,
+        keep the plan's final time)."""
+        self.terminal = True
+        plan, previous = self._active
+        if self.config.cutoff_on_target:
+            cutoff = self._predict_cutoff(state, plan)
+            plan = plan.with_cutoff(cutoff)
+            self._active = (plan, previous)
+        self._record(state.time, plan.status, None, started, budget, solved=False)
+        return plan.snapshot
+
+    def _rk4(self, x: np.ndarray, t: float, h: float, command_at) -> np.ndarray:
+        adapter = self.problem
+
+        def f(tt, xx):
+            command = command_at(tt)
+            return adapter.derivative(tt, xx, command.thrust, command.attitude)
+
+        k1 = f(t, x)
+        k2 = f(t + 0.5 * h, x + 0.5 * h * k1)
+        k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
+        k4 = f(t + h, x + h * k3)
+        return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def _predict(self, state: MeasuredState, t_target: float) -> MeasuredState:
+        """Delay compensation: the state at ``t_target`` under the commands currently flown."""
+        span = t_target - state.time
+        if span <= 0.0:
+            return state
+        x, t = self.problem.state_vector(state), state.time
+        steps = max(1, int(math.ceil(span / self.config.prediction_step_s)))
+        h = span / steps
+        for _ in range(steps):
+            x = self._rk4(x, t, h, self.command_at)
+            t += h
+        return self.problem.measurement_from_vector(state, t_target, x)
+
+    def _predict_cutoff(self, state: MeasuredState, plan: ActivePlan) -> float:
+        """First time the target condition holds, integrating from the measured state with the plan's
+        commands (no cutoff applied while predicting); bisection on the last step."""
+        adapter = self.problem
+        uncut = plan.with_cutoff(None).command           # predict with the plan as if never cut off
+        x, t = adapter.state_vector(state), state.time
+        if adapter.cutoff_function(t, x) >= 0.0:
+            return t
+        horizon = adapter.final_time(plan.solution) + max(2.0 * self.config.terminal_time_s, 5.0)
+        h = self.config.prediction_step_s
+        best_t, best_value = adapter.final_time(plan.solution), -math.inf
+        while t < horizon:
+            x_next = self._rk4(x, t, h, uncut)
+            value = adapter.cutoff_function(t + h, x_next)
+            if value >= 0.0:
+                lo, hi = 0.0, h
+                for _ in range(30):
+                    mid = 0.5 * (lo + hi)
+                    if adapter.cutoff_function(t + mid, self._rk4(x, t, mid, uncut)) >= 0.0:
+                        hi = mid
+                    else:
+                        lo = mid
+                return t + hi
+            if value > best_value:
+                best_t, best_value = t + h, value
+            x, t = x_next, t + h
+        return best_t             # never reached: cut off where the condition came closest
+
+    def _record(self, t, status, solution, started, budget, *, solved: bool) -> None:
+        wall = time.perf_counter() - started
+        solve_time = solution.solve_time_s if solution is not None else 0.0
+        missed = bool(budget is not None and solved and (
+            wall > budget or (solution is not None and solution.status == SolveStatus.TIME_LIMIT)))
+        relaxation = self.problem.relaxation(solution) if solution is not None and solution.success else 0.0
+        self.records.append(ReplanRecord(
+            time=float(t), status=CommandStatus(status),
+            solver_status=solution.status.value if solution is not None else "NOT_SOLVED",
+            iterations=solution.iterations if solution is not None else 0, solve_time_s=solve_time,
+            wall_time_s=wall, budget_s=budget, deadline_missed=missed, relaxation=relaxation, solved=solved))
+
+
+__all__ = ["EngineConfig", "GuidanceEngine", "ReplanRecord"]
