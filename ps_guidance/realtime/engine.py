@@ -87,6 +87,7 @@ class ReplanRecord:
     solver_status: str
     iterations: int
     solve_time_s: float        # IPOPT call, wall
+    cpu_time_s: float          # whole replan call, process CPU (the machine may be shared: wall > CPU)
     wall_time_s: float         # whole replan call, wall
     budget_s: float | None
     deadline_missed: bool
@@ -106,6 +107,7 @@ class GuidanceEngine:
         self._next_plan_id = 1
         self.records: list[ReplanRecord] = []
         self.terminal = False
+        self._cpu_started = time.process_time()
 
     # ---- public interface -------------------------------------------------------------------------
     @property
@@ -117,6 +119,7 @@ class GuidanceEngine:
         """Cold (pre-flight) solve from ``state``; raises if no plan can be found (nothing to fly)."""
         with self._solve_lock:
             started = time.perf_counter()
+            self._cpu_started = time.process_time()
             reason = state.invalid_reason()
             if reason is not None:
                 raise ValueError(f"cannot initialise guidance from an invalid state: {reason}")
@@ -138,6 +141,7 @@ class GuidanceEngine:
         """Warm re-solve from ``state`` within ``wall_budget_s`` (see the module docstring)."""
         with self._solve_lock:
             started = time.perf_counter()
+            self._cpu_started = time.process_time()
             if self._active is None:
                 return self.initialize(state)
             plan = self._active[0]
@@ -315,6 +319,7 @@ class GuidanceEngine:
             time=float(t), status=CommandStatus(status),
             solver_status=solution.status.value if solution is not None else "NOT_SOLVED",
             iterations=solution.iterations if solution is not None else 0, solve_time_s=solve_time,
+            cpu_time_s=time.process_time() - self._cpu_started,
             wall_time_s=wall, budget_s=budget, deadline_missed=missed, relaxation=relaxation, solved=solved))
 
 

@@ -2,7 +2,8 @@
 
 The IDL types below re-declare ps_guidance_msgs/GuidanceCommand field by field
 as ROS 2 maps it to DDS (type name <pkg>::msg::dds_::<Type>_, topic rt/<name>).
-Prints one JSON line per sample; stops after --count samples or --timeout s.
+Prints one JSON line per sample; stops after --count samples that are not WAITING
+(start-up heartbeats) or after --timeout s.
 Cyclone is pinned to the loopback interface with multicast off (CYCLONEDDS_URI).
 (No "from __future__ import annotations": cyclonedds resolves the real type hints.)
 """
@@ -82,12 +83,13 @@ def main() -> int:
               Policy.History.KeepLast(100))
     reader = DataReader(participant, Topic(participant, "rt/guidance/command", GuidanceCommand, qos=qos), qos=qos)
     print("CYCLONE_READY", flush=True)
-    received, deadline = 0, time.monotonic() + args.timeout
-    while received < args.count and time.monotonic() < deadline:
+    received, flying, deadline = 0, 0, time.monotonic() + args.timeout
+    while flying < args.count and time.monotonic() < deadline:
         for sample in reader.take(N=100):
             if isinstance(sample, InvalidSample):
                 continue
             received += 1
+            flying += int(sample.status != 7)          # 7 = STATUS_WAITING
             print(json.dumps({
                 "status": int(sample.status), "thrust": sample.thrust, "frame_id": sample.header.frame_id,
                 "direction": [sample.thrust_direction.x, sample.thrust_direction.y, sample.thrust_direction.z],

@@ -25,7 +25,8 @@ def test_cyclone_client_reads_guidance_commands_off_the_wire():
     finally:
         reader.stop()
     samples = [json.loads(line) for line in reader.all_lines if line.startswith("{")]
-    assert int(done.split()[1]) == len(samples) >= 60
+    assert int(done.split()[1]) == len(samples)
+    assert len([s for s in samples if s["status"] != 7]) >= 60
     burning = [s for s in samples if s["status"] == 0]      # STATUS_OK: full thrust
     assert burning, "no STATUS_OK command seen"
     for s in samples:

@@ -1,0 +1,85 @@
+"""``ps-guidance fly CASE [--json] [--seed N] [--plot FILE] [--reference]``: an offline flight.
+
+CASE is ``rea-I``, ``rea-II`` (open loop), ``rea-III``, ``rea-IV`` (Rea's closed loop: 20 nodes, 50 s
+cycle, 10 iterations), ``ours-III``, ``ours-IV`` (converged re-solves every 1 s with near-term node
+concentration), or ``ours-III-dispersed`` / ``ours-IV-dispersed`` (``--seed`` draws the dispersions; a
+seed on a nominal case disperses it as well). Prints Rea's Table 8.2–8.5 layout; ``--json`` prints one
+object instead (keys: the fields of :class:`ps_guidance.flight.report.FlightReport`, among them
+final_altitude_km, final_speed_km_s, eccentricity, inclination_deg, final_mass_fraction,
+trim_mass_fraction, final_time_s, max_q_pa, max_sensed_accel_g, cycles, solve_time_median_s,
+solve_time_p99_s, deadline_misses, status_counts). Progress goes to stderr.
+``--reference`` also solves the converged open-loop optimum of the truth model (adds
+``reference_mass_fraction`` and ``mass_fraction_vs_reference_pct``).
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+
+def register(subparsers) -> None:
+    fly = subparsers.add_parser("fly", help="offline closed-/open-loop launch flight (Rea Cases I-IV and ours)")
+    fly.add_argument("case", help="rea-I | rea-II | rea-III | rea-IV | ours-III | ours-IV | ours-III-dispersed | "
+                                  "ours-IV-dispersed")
+    fly.add_argument("--json", action="store_true", help="print one JSON object")
+    fly.add_argument("--seed", type=int, default=None, help="dispersion seed")
+    fly.add_argument("--plot", metavar="FILE", default=None, help="plot altitude, speed, thrust, q, acceleration")
+    fly.add_argument("--reference", action="store_true",
+                     help="also solve the converged open-loop optimum of the truth model")
+    fly.set_defaults(func=run_fly)
+
+
+def run_fly(args) -> int:
+    from ps_guidance.flight import case_named, fly, format_table, report_of
+    from ps_guidance.flight.reference import converged_optimum
+
+    try:
+        case = case_named(args.case, args.seed)
+    except KeyError as exc:
+        print(exc.args[0], file=sys.stderr)
+        return 2
+    print(f"flying {case.name}: {case.description}", file=sys.stderr, flush=True)
+    result = fly(case, progress=True)
+    report = report_of(result)
+    reference = converged_optimum(case.truth_aero).mass_fraction if args.reference else None
+    if args.plot:
+        plot_flight(result, args.plot)
+    if args.json:
+        record = report.to_json()
+        if reference is not None:
+            record["reference_mass_fraction"] = reference
+            record["mass_fraction_vs_reference_pct"] = 100.0 * (report.final_mass_fraction / reference - 1.0)
+        if args.plot:
+            record["plot"] = args.plot
+        print(json.dumps(record))
+    else:
+        print(format_table(report, reference))
+    return 0
+
+
+def plot_flight(result, path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    planet = result.mission.vehicle.planet
+    t = result.times
+    fig, axes = plt.subplots(5, 1, figsize=(8, 12), sharex=True)
+    axes[0].plot(t, (np.linalg.norm(result.states[:, :3], axis=1) - planet.radius) / 1e3)
+    axes[0].set_ylabel("altitude [km]")
+    axes[1].plot(t, np.linalg.norm(result.states[:, 3:6], axis=1))
+    axes[1].set_ylabel("|V| [m/s]")
+    axes[2].plot(t, result.thrust / 1e6)
+    axes[2].set_ylabel("thrust [MN]")
+    axes[3].plot(t, result.dynamic_pressure / 1e3)
+    axes[3].axhline(15.0, color="r", lw=0.8)
+    axes[3].set_ylabel("q [kPa]")
+    axes[4].plot(t, result.sensed_acceleration_g)
+    axes[4].axhline(4.0, color="r", lw=0.8)
+    axes[4].set_ylabel("|a_sensed| [g]")
+    axes[4].set_xlabel("t [s]")
+    axes[0].set_title(result.case.description, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
