@@ -72,7 +72,8 @@ REA_ENGINE_OPEN_LOOP = EngineConfig(latency_s=0.0, thrust_mode="spline", attitud
 REA_ENGINE_CLOSED_LOOP = replace(REA_ENGINE_OPEN_LOOP, max_iter=10, accept_capped_iterate=True, terminal_time_s=50.0)
 
 OURS_LATENCY_S = 0.2          # s: compute latency allowed per cycle (= the re-solve wall budget)
-OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=20, far_segments=1)
+OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=20, far_segments=1,
+                                     q_limit_fraction=0.99)
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3)
 

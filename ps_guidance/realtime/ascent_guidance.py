@@ -57,6 +57,8 @@ class AscentGuidanceConfig:
     q_relaxation_weight : w of the exact penalty ∫ w s/q_max dt [m_o per s]; 0 disables the slack.
     near_fraction_cap : the near phase never exceeds this fraction of the time-to-go.
     tf_max : upper bound on the insertion time [s].
+    q_limit_fraction : the planner's q limit as a fraction of the vehicle's (a margin for the tracking
+        error between re-plans; Rea planned to the limit itself).
     """
 
     near_duration: float | None = 20.0
@@ -67,6 +69,7 @@ class AscentGuidanceConfig:
     q_relaxation_weight: float = 1.0
     near_fraction_cap: float = 0.5
     tf_max: float = 3000.0
+    q_limit_fraction: float = 1.0
 
 
 REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20)
@@ -81,7 +84,7 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)
-    q_max = mission.limits.max_dynamic_pressure
+    q_max = mission.limits.max_dynamic_pressure * config.q_limit_fraction
     a_max = mission.limits.max_sensed_acceleration_g * STANDARD_GRAVITY
     relax = config.q_relaxation_weight > 0.0
     problem = Problem("rea_ascent_guidance", sense="maximize", objective_units="m_o", objective_scale=0.05,

@@ -1,0 +1,96 @@
+"""Offline flight simulator: short flights (the full Cases run in bench/bench_realtime.py and `fly`)."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from ps_guidance.flight import case_named, fly, report_of
+from ps_guidance.flight.cases import CASES, draw_dispersions
+from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, TabularAerodynamics, UsStandardAtmosphere1976,
+                                launch_initial_state, truth_dynamics)
+from ps_guidance.realtime.types import CommandStatus
+
+
+@pytest.fixture(scope="module")
+def short_closed_loop():
+    """ours-IV (tabular truth) for 40 s with a 5 s cycle: the pre-flight solve plus 8 warm re-plans."""
+    case = replace(CASES["ours-IV"], cycle_s=5.0, wall_budget_s=None)
+    return fly(case, stop_time=40.0)
+
+
+def test_short_closed_loop_replans_and_records_between_nodes(short_closed_loop):
+    result = short_closed_loop
+    records = result.engine.records[1:]
+    assert len(records) == 8
+    assert all(r.status in (CommandStatus.OK, CommandStatus.INFEASIBLE_RELAXED) for r in records)
+    # q and sensed acceleration are recorded at every integration step, far denser than the nodes
+    assert result.times.size > 40.0 / result.case.step_s
+    assert np.all(np.isfinite(result.dynamic_pressure)) and np.max(result.dynamic_pressure) > 1e3
+    assert 1.0 < np.max(result.sensed_acceleration_g) < 4.5
+    # each plan starts at the measurement time plus the compensated latency
+    snapshot = result.engine.current_plan.snapshot
+    assert snapshot.times[0] == pytest.approx(40.0 + result.case.engine.latency_s, abs=1e-9)
+    report = report_of(result)
+    assert report.cycles == 8 and report.status_counts
+
+
+def test_rk4_truth_integration_matches_adaptive_dop853():
+    """The simulator's fixed-step RK4 (0.05 s) against scipy DOP853 on 60 s of a fixed command history."""
+    mission = REA_SINGLE_STAGE_GUIDANCE
+    atmosphere, aero = UsStandardAtmosphere1976(), TabularAerodynamics()
+    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
+    x0 = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
+    q_launch = start.quaternion
+
+    def u(t):
+        return np.concatenate([[mission.vehicle.max_thrust * (1.0 - 0.004 * t)], q_launch])
+
+    def f(t, x):
+        return truth_dynamics(t, x, u(t), mission.vehicle, atmosphere, aero)
+
+    reference = solve_ivp(f, (0.0, 60.0), x0, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    x, h = x0.copy(), 0.05
+    for k in range(1200):
+        t = k * h
+        k1 = f(t, x); k2 = f(t + h / 2, x + h / 2 * k1); k3 = f(t + h / 2, x + h / 2 * k2); k4 = f(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    assert np.max(np.abs(x[:3] - reference[:3])) < 1e-3       # m
+    assert np.max(np.abs(x[3:6] - reference[3:6])) < 1e-4     # m/s
+
+
+def test_cases_are_defined_as_the_thesis_says():
+    for name in ("rea-III", "rea-IV"):
+        case = CASES[name]
+        assert case.cycle_s == 50.0 and case.engine.max_iter == 10 and case.guidance.near_duration is None
+        assert case.guidance.far_points == 20 and case.engine.latency_s == 0.0
+    assert not CASES["rea-I"].closed_loop and not CASES["rea-II"].closed_loop
+    assert CASES["rea-II"].truth_aero == "tabular" and CASES["rea-I"].truth_aero == "simplified"
+    assert CASES["ours-IV"].cycle_s <= 1.0 and CASES["ours-IV"].guidance.near_duration
+    a, b = draw_dispersions(CASES["ours-IV"], 3), draw_dispersions(CASES["ours-IV"], 3)
+    assert a.dispersions.thrust_scale == b.dispersions.thrust_scale          # seeded: reproducible
+    assert case_named("ours-IV-dispersed", 4).dispersions.thrust_scale != a.dispersions.thrust_scale
+
+
+def test_fly_command_prints_json(monkeypatch, capsys):
+    from ps_guidance.commands import fly_cmd
+    import ps_guidance.flight as flight
+
+    real_fly = flight.fly
+    monkeypatch.setattr(flight, "fly", lambda case, progress=False: real_fly(
+        replace(case, cycle_s=10.0, wall_budget_s=None), stop_time=20.0))
+    parser = argparse.ArgumentParser()
+    fly_cmd.register(parser.add_subparsers())
+    args = parser.parse_args(["fly", "ours-III", "--json"])
+    assert args.func(args) == 0
+    record = json.loads(capsys.readouterr().out)
+    for key in ("final_altitude_km", "final_speed_km_s", "eccentricity", "inclination_deg", "final_mass_fraction",
+                "trim_mass_fraction", "final_time_s", "max_q_pa", "max_sensed_accel_g", "cycles",
+                "solve_time_median_s", "solve_time_p99_s", "deadline_misses", "status_counts"):
+        assert key in record
+    assert record["cycles"] == 2
