@@ -22,8 +22,9 @@ from pathlib import Path
 
 
 def register(subparsers) -> None:
-    report = subparsers.add_parser("report", help="solve a problem, check it between nodes on the truth model, plot")
-    report.add_argument("problem", help="problem name (Rea problems and the main registry)")
+    report = subparsers.add_parser("report", help="solve a problem, check it between nodes on the truth model, "
+                                                  "plot; or summarise and plot a recorded bag")
+    report.add_argument("problem", help="problem name (Rea problems and the main registry), or a bag directory")
     report.add_argument("--nodes", type=int, default=None, help="N = LGL points per phase (thesis convention)")
     report.add_argument("--out", default="report", help="directory for the PNG figures (default ./report)")
     report.add_argument("--json", action="store_true", help="print one JSON object")
@@ -33,6 +34,8 @@ def register(subparsers) -> None:
 
 
 def run_report(args) -> int:
+    if Path(args.problem).is_dir():
+        return run_bag_report(args)
     from ps_guidance.problems.rea import find_entry, solve_entry
     from ps_guidance.problems.rea.checks import between_node_check
 
@@ -149,3 +152,17 @@ def write_figures(solution, check, out: Path, name: str) -> list:
     plt.close(figure)
     paths.append(path)
     return paths
+
+
+def run_bag_report(args) -> int:
+    """``ps-guidance report BAG``: run summary (Rea's table rows) and PNG figures from a recorded bag."""
+    from ps_guidance.recording.bag_report import format_report, report_bag
+
+    try:
+        result = report_bag(args.problem, out=None if args.out == "report" else args.out,
+                            plots=not args.no_plots)
+    except FileNotFoundError as exc:
+        print(f"error: {exc}")
+        return 2
+    print(json.dumps(result) if args.json else format_report(result))
+    return 0

@@ -122,3 +122,25 @@ def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_nod
     assert values == list(range(first, first + len(values)))   # contiguous, in order, nothing corrupted
     assert first < 20                                  # (a late discovery may cost the first few)
     assert values[-1] == 599                           # nothing lost at the tail
+
+
+def test_report_of_a_bag_summarises_and_plots(tmp_path):
+    """`ps-guidance report BAG`: the table rows from the bag's summary and PNG figures."""
+    bag = tmp_path / "run"
+    demo = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag)],
+                          env=node_env(), capture_output=True, text=True, timeout=600)
+    assert demo.returncode == 0, demo.stderr[-2000:]
+    summary = json.loads(demo.stdout.strip().splitlines()[-1])
+    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "report", str(bag), "--json", "--out",
+                          str(tmp_path / "figures")], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    report = json.loads(out.stdout)
+    assert report["states"] == summary["states_published"]
+    assert report["summary"]["final_altitude_km"] == summary["final_altitude_km"]
+    assert report["commands_by_status"]["OK"] > 0 and report["commands_by_status"]["COAST"] > 0
+    for path in report["plots"]:
+        data = Path(path).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+    text = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "report", str(bag), "--no-plots"],
+                          capture_output=True, text=True, timeout=300).stdout
+    assert "Final Altitude (km)" in text and "apogee" in text
