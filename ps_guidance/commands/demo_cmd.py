@@ -13,13 +13,17 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
+DEMO_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
 DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))
 
 
 def register(sub) -> None:
     demo = sub.add_parser("demo", help="closed-loop demo over DDS (sim_node + guidance_node), recorded to bags/")
-    demo.add_argument("--case", default="vertical-ascent", choices=["vertical-ascent"],
-                      help="scenario to fly (default: %(default)s)")
+    demo.add_argument("--case", default="ours-IV", choices=["vertical-ascent", *DEMO_CASES],
+                      help="flight case (default: %(default)s: Rea's Table 8.1 ascent, tabular aero in the truth, "
+                           "simplified in guidance); vertical-ascent = plumbing demo without optimisation")
+    demo.add_argument("--cycle", type=float, default=None, metavar="S",
+                      help="simulated time between states/commands (default 0.5 s vertical, 0.1 s launch)")
     demo.add_argument("--realtime", type=float, metavar="SPEED", default=None,
                       help="run in real time at SPEED x wall clock instead of lockstep")
     demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
@@ -71,8 +75,18 @@ def run_demo(args) -> int:
         f"DDS domain {domain} on loopback, bag {bag}")
 
     # guidance + recorder (+ observers) must listen before the first state goes out
-    sim_params = {"scenario": "vertical_ascent", "min_state_subscribers": 2 + args.observers,
-                  "min_clock_subscribers": 2}
+    sim_params = {"min_state_subscribers": 2 + args.observers, "min_clock_subscribers": 2}
+    guidance_params = {"use_sim_time": True}
+    if args.case == "vertical-ascent":
+        sim_params.update(scenario="vertical_ascent", cycle_s=args.cycle or 0.5)
+    else:
+        from ps_guidance.flight.cases import case_named
+
+        case = case_named(args.case)
+        sim_params.update(scenario="rea_single_stage", truth_aero=case.truth_aero, cycle_s=args.cycle or 0.1,
+                          step_s=min(0.02, args.cycle or 0.1), t_final_s=1500.0, command_timeout_s=60.0)
+        guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
+                               stale_after_s=30.0)
     if args.realtime is not None:
         sim_params.update(mode="realtime", speed=float(args.realtime))
     children: list[ManagedProcess] = []
@@ -83,9 +97,11 @@ def run_demo(args) -> int:
         children.append(recorder)
         recorder.wait_for_line("RECORDER_READY", 60.0)
         guidance = ManagedProcess("guidance", python_module_argv("ps_guidance.ros.guidance_node",
-                                                                 *ros_args({"use_sim_time": True})), env, logs / "guidance.log", echo)
+                                                                 *ros_args(guidance_params)), env,
+                                  logs / "guidance.log", echo)
         children.append(guidance)
-        guidance.wait_for_line("guidance_node up", 60.0)
+        say("demo: waiting for guidance (pre-flight solve) ...")
+        guidance.wait_for_line("guidance_node up", 300.0)
         for topic in ("/guidance/command", "/guidance/thrust", "/guidance/attitude"):
             recorder.wait_for_line(f"RECORDER_MATCHED {topic}", 30.0)
         sim = ManagedProcess("sim", python_module_argv("sim_node.node", *ros_args(sim_params)), env,
@@ -107,6 +123,8 @@ def run_demo(args) -> int:
     else:
         print_summary(summary)
     ok = summary.get("end") in ("apogee", "guidance cutoff", "time limit") and summary["bag_complete"]
+    if args.case != "vertical-ascent":
+        ok = ok and summary.get("end") == "guidance cutoff"
     return 0 if ok else 1
 
 
@@ -114,7 +132,12 @@ def print_summary(summary: dict) -> None:
     rows = [("end of run", summary.get("end")), ("final time, s", f"{summary.get('final_time_s', 0):.2f}"),
             ("final altitude, km", f"{summary.get('final_altitude_km', 0):.3f}"),
             ("final speed, km/s", f"{summary.get('final_speed_km_s', 0):.4f}"),
-            ("final mass fraction", f"{summary.get('final_mass_fraction', 0):.4f}"),
+            ("final mass fraction", f"{summary.get('final_mass_fraction', 0):.6f}"),
+            *[(label, fmt.format(summary[key])) for label, key, fmt in (
+                ("eccentricity", "eccentricity", "{:.6f}"), ("inclination, deg", "inclination_deg", "{:.4f}"),
+                ("mass fraction after impulsive trim burn", "trim_mass_fraction", "{:.6f}"),
+                ("max q (every integration step), Pa", "max_q_pa", "{:.0f}"),
+                ("max sensed acceleration, g", "max_sensed_accel_g", "{:.3f}")) if key in summary],
             ("states published", summary.get("states_published")),
             ("command timeouts", summary.get("command_timeouts")),
             ("command status counts", summary.get("status_counts")),

@@ -55,19 +55,18 @@ def run_problems(args) -> int:
 
 def run_solve(args) -> int:
     from ps_guidance.problems import get
-    from ps_guidance.solve import Solver, check_accuracy
-    from ps_guidance.transcription import transcribe
+    from ps_guidance.solve import check_accuracy
 
     try:
         entry = get(args.problem)
     except KeyError as error:
         print(error.args[0])
         return 2
-    problem = entry.setup()
-    mesh = entry.mesh(problem, args.nodes, args.segments)
-    transcribed = transcribe(problem, mesh, entry.transcription_options(**({"second_order": True} if args.d2 else {})))
-    solver = Solver(transcribed)
-    solution = solver.solve()
+    # ProblemEntry.solve honours the module's cold-start / initial-guess hooks (Rea launches: App. E guess +
+    # bootstrap), so the CLI converges where the problem's own linear guess would not.
+    solver, solution = entry.solve(args.nodes, args.segments, second_order=True if args.d2 else None)
+    transcribed = solver.transcribed
+    problem, mesh = transcribed.problem, transcribed.mesh
 
     reference, reference_units, reference_source = entry.reference
     relative_error = ((solution.objective - reference) / abs(reference)

@@ -1,5 +1,15 @@
 """Named benchmark problems. Each module has ``setup(...) -> Problem`` and its reference value with
-units and source; :data:`REGISTRY` maps names to entries so the CLI, tests and benches share them."""
+units and source; :data:`REGISTRY` maps names to entries so the CLI, tests and benches share them.
+
+Optional module hooks for problems that do not converge from the problem's own (linear) guess, used by
+:meth:`ProblemEntry.solve` and therefore by ``ps-guidance solve``:
+
+* ``cold_start(points, *, segments, second_order, continuous_controls)`` -> object with ``.solver``
+  and ``.solution`` (e.g. :class:`ps_guidance.problems.rea.guess.ColdStart`): the module solves itself
+  from nothing (a guess plus a bootstrap/continuation); ``points`` is N or {phase: N};
+* ``initial_guess(problem, mesh)`` -> :class:`ps_guidance.solve.Guess`: the first-solve guess.
+
+``cold_start`` wins when both exist."""
 from __future__ import annotations
 
 import importlib
@@ -41,6 +51,30 @@ class ProblemEntry:
 
     def load(self):
         return importlib.import_module(self.module)
+
+    def solve(self, points: int | None = None, segments: int | None = None, *, second_order: bool | None = None,
+              solver_options=None):
+        """Solve from nothing with the module's hooks (module docstring): returns ``(solver, solution)``.
+
+        ``points``/``segments`` as in :meth:`mesh`; ``second_order`` defaults to the entry's."""
+        from ps_guidance.solve import Solver
+        from ps_guidance.transcription import transcribe
+
+        module = self.load()
+        second_order = self.second_order if second_order is None else bool(second_order)
+        hook = getattr(module, "cold_start", None)
+        if callable(hook):
+            if points is None:
+                points = dict(self.default_points) if isinstance(self.default_points, tuple) else self.default_points
+            result = hook(points, segments=segments or self.default_segments, second_order=second_order,
+                          continuous_controls=self.continuous_controls)
+            return result.solver, result.solution
+        problem = self.setup()
+        mesh = self.mesh(problem, points, segments)
+        solver = Solver(transcribe(problem, mesh, self.transcription_options(second_order=second_order)),
+                        solver_options)
+        first_guess = getattr(module, "initial_guess", None)
+        return solver, solver.solve(first_guess(problem, mesh) if callable(first_guess) else None)
 
     def setup(self, **kwargs) -> Problem:
         return self.load().setup(**kwargs)

@@ -1,29 +1,42 @@
-"""guidance_node: the ROS 2 adapter around a guidance law / engine.
+"""guidance_node: the ROS 2 adapter around a guidance law or the pseudospectral engine.
 
-Subscribes ``/vehicle/state`` (ps_guidance_msgs/VehicleState); answers every
-state with a ``/guidance/command`` (ps_guidance_msgs/GuidanceCommand) and
-republishes the current command at ``command_rate_hz`` on a steady-clock timer,
-so it never goes silent: with no state yet the status is WAITING, with a state
-older than ``stale_after_s`` STALE_STATE, after a rejected state INVALID_STATE.
-Thrust and attitude are mirrored on ``/guidance/thrust``
-(geometry_msgs/Vector3Stamped, N, inertial) and ``/guidance/attitude``
-(geometry_msgs/QuaternionStamped) for generic tools.
+Subscribes ``/vehicle/state`` (ps_guidance_msgs/VehicleState); answers every state with a
+``/guidance/command`` (ps_guidance_msgs/GuidanceCommand) and republishes the current command at
+``command_rate_hz`` on a steady-clock timer, so it never goes silent: with no state yet the status is
+WAITING, with a state older than ``stale_after_s`` STALE_STATE, after a rejected state INVALID_STATE.
+Thrust and attitude are mirrored on ``/guidance/thrust`` (geometry_msgs/Vector3Stamped, N, inertial) and
+``/guidance/attitude`` (geometry_msgs/QuaternionStamped) for generic tools.
 
-Callbacks (state intake, command timer) only store and publish; they run on
-one executor thread and never wait for a solve.
-All numerics are in :mod:`ps_guidance.realtime`; this file only adapts.
+``law:=pseudospectral`` runs :class:`ps_guidance.realtime.engine.GuidanceEngine` on the flight case
+``case`` (its guidance NLP, mesh and engine settings, e.g. ``ours-IV``):
+
+* at start-up a pre-flight (cold) solve from the nominal launch state; the node says "guidance_node up"
+  only when it has a plan to fly;
+* a **worker thread** re-solves (warm) from the latest accepted state once per ``guidance_period_s`` of
+  mission time, within ``solve_budget_s`` of wall time, and publishes ``/guidance/plan``
+  (ps_guidance_msgs/GuidancePlan) and ``/diagnostics`` after every attempt; commands are interpolated from
+  the current plan (``engine.command_at``), so state intake and command output never wait for a solve;
+* with ``lockstep:=true`` (deterministic runs against a lockstep simulator) the answer to a state that
+  triggers a re-solve is sent when that re-solve is done, so results do not depend on machine speed.
+
+Callbacks run on one executor thread (rclpy's multi-threaded executor was measured 100x slower here);
+solves run in the worker. All numerics are in :mod:`ps_guidance.realtime`; this file only adapts.
 """
 from __future__ import annotations
 
 import sys
 import threading
 import time
+from dataclasses import replace
 
 from ps_guidance.ros.dds_guard import require_loopback
 from ps_guidance.ros.parameters import ParameterSpec
 
+FLIGHT_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
+
 GUIDANCE_PARAMETERS = (
-    ParameterSpec("law", str, "vertical_ascent", "guidance law / engine to run", choices=("vertical_ascent",)),
+    ParameterSpec("law", str, "vertical_ascent", "guidance law / engine to run",
+                  choices=("vertical_ascent", "pseudospectral")),
     ParameterSpec("frame_id", str, "eci", "inertial frame id expected on states and stamped on commands"),
     ParameterSpec("command_rate_hz", float, 10.0, "rate of the steady command heartbeat", "Hz", 0.5, 1000.0),
     ParameterSpec("stale_after_s", float, 1.0, "state age (wall clock) after which commands say STALE_STATE",
@@ -31,24 +44,62 @@ GUIDANCE_PARAMETERS = (
     ParameterSpec("max_thrust_n", float, 15_000.0, "vertical_ascent: thrust while propellant remains", "N", 0.0),
     ParameterSpec("dry_mass_kg", float, 200.0, "vertical_ascent: mass below which propellant is exhausted",
                   "kg", 0.0),
+    ParameterSpec("case", str, "ours-IV", "pseudospectral: flight case whose guidance NLP, mesh and engine "
+                  "settings to use (ps-guidance fly CASE)", choices=FLIGHT_CASES),
+    ParameterSpec("guidance_period_s", float, 0.0, "pseudospectral: mission time between re-solves "
+                  "(0 = the case's cycle)", "s", 0.0, 1000.0),
+    ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral: wall-time budget per re-solve "
+                  "(0 = the case's budget)", "s", 0.0, 600.0, live=True),
+    ParameterSpec("lockstep", bool, False, "pseudospectral: answer a state that triggers a re-solve only "
+                  "after that re-solve (deterministic runs with a lockstep simulator)"),
 )
+
+
+class EngineLaw:
+    """The engine seen as a guidance law: the command at the state's time from the current plan (no ROS)."""
+
+    def __init__(self, engine):
+        self.engine = engine
+
+    def command(self, state):
+        command = self.engine.command_at(state.time)
+        plan = self.engine.current_plan
+        plan_age = 0.0 if plan is None else state.time - float(plan.snapshot.times[0])
+        return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age)
+
+
+def build_pseudospectral_engine(case_name: str):
+    """Engine and nominal launch state of a flight case (the guidance's pre-flight knowledge)."""
+    from ps_guidance.flight.cases import case_named
+    from ps_guidance.flight.simulator import build_engine
+    from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE, launch_initial_state
+    from ps_guidance.realtime.types import MeasuredState
+
+    case = case_named(case_name)
+    mission = REA_SINGLE_STAGE_GUIDANCE
+    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
+    nominal = MeasuredState(time=0.0, position=start.position, velocity=start.velocity,
+                            mass=mission.vehicle.initial_mass)
+    return case, build_engine(case, mission), nominal
 
 
 def main(args: list[str] | None = None) -> int:
     require_loopback()
     import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+    from rcl_interfaces.msg import SetParametersResult
     from rclpy.clock import Clock, ClockType
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from rcl_interfaces.msg import SetParametersResult
-    from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
-    from ps_guidance_msgs.msg import GuidanceCommand, VehicleState
+    from ps_guidance_msgs.msg import GuidanceCommand, GuidancePlan, VehicleState
 
     from ps_guidance.realtime.session import GuidanceSession
+    from ps_guidance.realtime.types import CommandStatus
     from ps_guidance.realtime.vertical_ascent import VerticalAscentLaw
     from ps_guidance.ros import parameters
-    from ps_guidance.ros.conversions import command_to_msg, msg_to_state
+    from ps_guidance.ros.conversions import command_to_msg, msg_to_state, plan_to_msg, seconds_to_time
 
     class GuidanceNode(Node):
         def __init__(self):
@@ -56,25 +107,47 @@ def main(args: list[str] | None = None) -> int:
             # -- parameters ---------------------------------------------------
             self.params = parameters.declare(self, GUIDANCE_PARAMETERS)
             self.add_on_set_parameters_callback(self._on_set_parameters)
+            self.lock = threading.Lock()
+            self.answered_sequence = 0          # last state a command has answered
+            self.pending_state = None           # state waiting for the worker (lockstep answers)
+            self.engine = None
             # -- guidance law -------------------------------------------------
-            law = VerticalAscentLaw(self.params["max_thrust_n"], self.params["dry_mass_kg"])
+            if self.params["law"] == "pseudospectral":
+                case, self.engine, nominal = build_pseudospectral_engine(self.params["case"])
+                self.period = self.params["guidance_period_s"] or case.cycle_s
+                self.budget = self.params["solve_budget_s"] or case.wall_budget_s
+                self.get_logger().info(f"pre-flight solve for case {case.name} ...")
+                snapshot = self.engine.initialize(nominal)      # raises: no plan, nothing to fly
+                self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
+                                       f"{snapshot.solve_time:.2f} s, objective {snapshot.objective:.6f}")
+                law = EngineLaw(self.engine)
+                self.next_replan = self.period
+            else:
+                law = VerticalAscentLaw(self.params["max_thrust_n"], self.params["dry_mass_kg"])
             self.session = GuidanceSession(law, frame_id=self.params["frame_id"],
                                            stale_after_s=self.params["stale_after_s"])
-            self.lock = threading.Lock()
             # -- publishers ---------------------------------------------------
             self.command_pub = self.create_publisher(GuidanceCommand, "/guidance/command", 10)
             self.thrust_pub = self.create_publisher(Vector3Stamped, "/guidance/thrust", 10)
             self.attitude_pub = self.create_publisher(QuaternionStamped, "/guidance/attitude", 10)
-            # -- subscriptions and timer, in separate callback groups --------
-            self.state_sub = self.create_subscription(
-                VehicleState, "/vehicle/state", self._on_state, 50)
+            self.plan_pub = self.create_publisher(GuidancePlan, "/guidance/plan", 10)
+            self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+            # -- subscriptions and timer --------------------------------------
+            self.state_sub = self.create_subscription(VehicleState, "/vehicle/state", self._on_state, 50)
             self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-            self.timer = self.create_timer(1.0 / self.params["command_rate_hz"], self._on_tick,
-                                           clock=self.steady)
-            self.commands_sent = 0
+            self.timer = self.create_timer(1.0 / self.params["command_rate_hz"], self._on_tick, clock=self.steady)
+            # -- solver worker --------------------------------------------------
+            self.replan_request = threading.Event()
+            self.stopping = threading.Event()
+            self.replans = self.deadline_misses = 0
+            if self.engine is not None:
+                self.publish_plan(self.engine.current_plan.snapshot, "pre-flight")
+                self.worker = threading.Thread(target=self._solve_loop, name="guidance-solver", daemon=True)
+                self.worker.start()
             self.get_logger().info(f"guidance_node up: law={self.params['law']} "
                                    f"command_rate={self.params['command_rate_hz']} Hz")
 
+        # -- parameters -------------------------------------------------------------
         def _on_set_parameters(self, changes: list[Parameter]) -> SetParametersResult:
             by_name = {s.name: s for s in GUIDANCE_PARAMETERS}
             for change in changes:
@@ -90,11 +163,11 @@ def main(args: list[str] | None = None) -> int:
                 if change.name == "stale_after_s":
                     with self.lock:
                         self.session.stale_after_s = float(change.value)
+                elif change.name == "solve_budget_s" and self.engine is not None:
+                    self.budget = float(change.value) or self.budget
             return SetParametersResult(successful=True)
 
-        def _now_s(self) -> float:
-            return time.monotonic()
-
+        # -- output ------------------------------------------------------------------
         def _publish(self, command, stamp):
             frame = self.params["frame_id"]
             self.command_pub.publish(command_to_msg(command, stamp, frame))
@@ -107,25 +180,96 @@ def main(args: list[str] | None = None) -> int:
             (attitude.quaternion.x, attitude.quaternion.y, attitude.quaternion.z,
              attitude.quaternion.w) = (float(v) for v in command.attitude)
             self.attitude_pub.publish(attitude)
-            self.commands_sent += 1
 
+        def publish_plan(self, snapshot, note: str = ""):
+            stamp = self.get_clock().now().to_msg()
+            self.plan_pub.publish(plan_to_msg(snapshot, stamp, self.params["frame_id"]))
+            record = self.engine.records[-1] if self.engine.records else None
+            array = DiagnosticArray()
+            array.header.stamp = stamp
+            status = DiagnosticStatus(name="guidance_node: pseudospectral engine", hardware_id="ps_guidance")
+            ok = snapshot.status in (CommandStatus.OK, CommandStatus.INFEASIBLE_RELAXED)
+            status.level = DiagnosticStatus.OK if ok else DiagnosticStatus.WARN
+            status.message = f"{snapshot.status.name} {note}".strip()
+            values = {"plan_id": snapshot.plan_id, "solver_status": snapshot.solver_status,
+                      "iterations": snapshot.iterations, "solve_time_s": f"{snapshot.solve_time:.4f}",
+                      "objective": f"{snapshot.objective:.8g}", "replans": self.replans,
+                      "deadline_misses": self.deadline_misses,
+                      "rejected_states": sum(self.session.rejected.values()) if hasattr(self, "session") else 0}
+            if record is not None:
+                values["replan_wall_time_s"] = f"{record.wall_time_s:.4f}"
+            status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+            array.status = [status]
+            self.diagnostics_pub.publish(array)
+
+        # -- input -------------------------------------------------------------------
         def _on_state(self, msg: VehicleState):
             try:
                 state = msg_to_state(msg)
             except ValueError as exc:
                 self.get_logger().warning(f"malformed state: {exc}", throttle_duration_sec=1.0)
                 return
+            defer = False
             with self.lock:
-                command = self.session.on_state(state, self._now_s())
-            if command.status.name == "INVALID_STATE":
+                command = self.session.on_state(state, time.monotonic())
+                accepted = self.session.last_state is state
+                if self.engine is not None and accepted and state.time >= self.next_replan \
+                        and not self.session.finished:
+                    self.next_replan = state.time + self.period
+                    defer = self.params["lockstep"]
+                    self.pending_state = state if defer else None
+                    self.latest_for_worker = state
+                    self.replan_request.set()
+                if not defer:
+                    self.answered_sequence = state.sequence
+            if command.status == CommandStatus.INVALID_STATE:
                 self.get_logger().warning(f"{command.reason} (rejected so far: {dict(self.session.rejected)})",
                                           throttle_duration_sec=1.0)
-            self._publish(command, msg.header.stamp)
+            if not defer:
+                self._publish(command, msg.header.stamp)
 
         def _on_tick(self):
             with self.lock:
-                command = self.session.on_tick(self._now_s())
+                command = self.session.on_tick(time.monotonic())
+                if self.pending_state is not None and command.status == CommandStatus.STALE_STATE:
+                    # waiting for our own re-solve in lockstep: the state is not stale, we are computing
+                    command = replace(command, status=self.session.last_command.status,
+                                      reason="re-solve in progress")
+                command = replace(command, state_sequence=self.answered_sequence)
             self._publish(command, self.get_clock().now().to_msg())
+
+        # -- worker ------------------------------------------------------------------
+        def _solve_loop(self):
+            while not self.stopping.is_set():
+                if not self.replan_request.wait(timeout=0.2):
+                    continue
+                self.replan_request.clear()
+                with self.lock:
+                    state = self.latest_for_worker
+                try:
+                    snapshot = self.engine.replan(state, self.budget)
+                except Exception as exc:  # noqa: BLE001 - the node must keep flying and say why
+                    self.get_logger().error(f"re-solve raised {type(exc).__name__}: {exc}")
+                    snapshot = None
+                self.replans += 1
+                record = self.engine.records[-1] if self.engine.records else None
+                if record is not None and record.deadline_missed:
+                    self.deadline_misses += 1
+                if snapshot is not None:
+                    self.publish_plan(snapshot, f"after state {state.sequence}")
+                with self.lock:
+                    pending, self.pending_state = self.pending_state, None
+                    if pending is not None:
+                        command = self.session.law.command(pending)
+                        if snapshot is not None and snapshot.status not in (CommandStatus.OK,):
+                            if command.status == CommandStatus.OK:
+                                command = replace(command, status=snapshot.status,
+                                                  reason=command.reason or "see /guidance/plan")
+                        self.session.last_command = command
+                        self.session.finished = self.session.finished or command.status == CommandStatus.CUTOFF
+                        self.answered_sequence = pending.sequence
+                if pending is not None:
+                    self._publish(command, seconds_to_time(pending.time))
 
     rclpy.init(args=args if args is not None else sys.argv)
     try:
@@ -136,8 +280,7 @@ def main(args: list[str] | None = None) -> int:
         return 2
     # rclpy's MultiThreadedExecutor costs tens to hundreds of ms per callback
     # here (measured: state->command p90 0.53 s against ~4 ms single-threaded),
-    # so callbacks stay short on one executor thread and long work (solves)
-    # runs in a worker thread of the engine, never inside a callback.
+    # so callbacks stay short on one executor thread and solves run in the worker.
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
@@ -145,6 +288,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        node.stopping.set()
         executor.shutdown()
         node.destroy_node()
         if rclpy.ok():

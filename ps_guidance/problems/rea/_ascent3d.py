@@ -9,7 +9,7 @@ co-rotating atmosphere (US 1976, smooth B-spline), simplified (Table 7.3) or smo
 
 Path constraints at every node (Table 7.5): q ≤ 15 kPa (eq. 6.21), |a_sensed| ≤ 4 g with a_sensed =
 (T + A)/m (eq. 6.22, the form of Ch. 8.5.1), |q|² = 1 (eq. 6.20), and mass monotonicity m_{i+1} ≤ m_i
-(eq. 6.26, added at NLP level, see :mod:`._nlp`). Node-1 state and controls fixed (eq. 6.51): App. D
+(eq. 6.26, core ``add_monotonic_constraint``). Node-1 state and controls fixed (eq. 6.51): App. D
 launch state, T = T_max, App. D attitude. Staging (Ch. 6.4): R, V continuous, mass jump by bounds (the
 next stage starts at its stacked mass), times ordered. Terminal (eqs. 6.30–6.37): |R| = R_f, |V| = V_f,
 R·V = R_f V_f sin γ_f, h_z = R_f V_f cos γ_f cos i_f (node free). Objective: maximise m_f/m_o (Rea does
@@ -74,10 +74,19 @@ def stage_names(mission) -> tuple:
     return ("ascent",) if n == 1 else tuple(f"stage{i + 1}" for i in range(n))
 
 
+def liftoff_controls(mission) -> dict:
+    """Node-1 controls of Rea eq. 6.51: T = T_max and the App. D attitude (Hamilton, ROS order)."""
+    q = launch_initial_state(mission.launch_site, mission.vehicle.planet).quaternion
+    return {"T": mission.vehicle.max_thrust, "qx": float(q[0]), "qy": float(q[1]), "qz": float(q[2]),
+            "qw": float(q[3])}
+
+
 def setup_ascent(mission, *, name: str, description: str, aero: str = "simplified", path_limits: bool = True,
-                 final_time: Free, stage_time_guesses: tuple = ()) -> Problem:
+                 final_time: Free, stage_time_guesses: tuple = (), fix_liftoff_controls: bool = True) -> Problem:
     """Build the Ch. 6 problem for ``mission`` (see module docstring). ``final_time`` bounds t_f;
-    ``stage_time_guesses`` are the staging-time guesses of multi-stage vehicles."""
+    ``stage_time_guesses`` are the staging-time guesses of multi-stage vehicles. Node-1 controls (eq. 6.51)
+    and mass monotonicity (eq. 6.26) are declared with the core API (``add_control(initial=...)``,
+    ``add_monotonic_constraint``); ``fix_liftoff_controls=False`` leaves the first controls free."""
     vehicle, planet, target = mission.vehicle, mission.vehicle.planet, mission.target
     atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -101,9 +110,11 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
                             scale=V_UNIT, description=f"inertial velocity {axis}")
         phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high, scale=m0,
                         description="mass (stage + stages above)")
-        phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, description="thrust along body +X")
+        liftoff = liftoff_controls(mission) if (first and fix_liftoff_controls) else {}
+        phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, initial=liftoff.get("T"),
+                          description="thrust along body +X")
         for c in ("qx", "qy", "qz", "qw"):
-            phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0,
+            phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0, initial=liftoff.get(c),
                               description="Hamilton body→inertial quaternion (ROS order)")
         for axis in "xyz":
             phase.declare_second_order(f"r{axis}", f"v{axis}")
@@ -122,6 +133,7 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
             out["m"] = rates.mass_rate
             return out
 
+        phase.add_monotonic_constraint("m", "decreasing")          # Rea eq. 6.26
         phase.add_path_constraint("unit quaternion |q|^2 = 1",
                                   lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
                                   lower=1.0, upper=1.0)
@@ -149,13 +161,9 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
 
 
 def extras_for(mission) -> NlpExtras:
-    """Node-1 controls T = T_max and the App. D attitude (Rea eq. 6.51); mass monotonicity in every stage."""
-    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
-    q = start.quaternion
-    names = stage_names(mission)
-    return NlpExtras(initial_controls={names[0]: {"T": mission.vehicle.max_thrust, "qx": q[0], "qy": q[1],
-                                                  "qz": q[2], "qw": q[3]}},
-                     monotone_decreasing=tuple((n, "m") for n in names))
+    """Nothing left to add at NLP level: node-1 controls (eq. 6.51) and mass monotonicity (eq. 6.26) are
+    declared in :func:`setup_ascent` with the core API. Kept (empty) for callers of the old hook."""
+    return NlpExtras()
 
 
 def orbit_plane_axes(mission):

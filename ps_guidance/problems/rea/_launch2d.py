@@ -77,8 +77,8 @@ def setup_launch(coordinates: str, *, path_limits: bool = True, d2_form: bool = 
         phase.add_state("Vx", units="m/s", initial=v0, scale=V_UNIT)
         phase.add_state("Vy", units="m/s", initial=0.0, scale=V_UNIT)
         phase.add_state("m", **mass)
-        phase.add_control("Tx", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX)
-        phase.add_control("Ty", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX)
+        phase.add_control("Tx", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX, initial=T_MAX)
+        phase.add_control("Ty", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX, initial=0.0)
 
         def rates(x, u):
             (drx, dry, dvx, dvy, _), drag = cartesian_dynamics(x.Rx, x.Ry, x.Vx, x.Vy, x.m, u.Tx, u.Ty, VEHICLE)
@@ -110,8 +110,8 @@ def setup_launch(coordinates: str, *, path_limits: bool = True, d2_form: bool = 
         else:
             phase.add_state("Vtheta", units="m/s", initial=0.0, final=V_F, scale=V_UNIT, description="transverse velocity")
         phase.add_state("m", **mass)
-        phase.add_control("TR", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX)
-        phase.add_control("Ttheta", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX)
+        phase.add_control("TR", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX, initial=T_MAX)
+        phase.add_control("Ttheta", units="N", lower=-T_MAX, upper=T_MAX, scale=T_MAX, initial=0.0)
 
         def _vtheta(x):
             return x.R * x.omega if d2_form else x.Vtheta
@@ -145,8 +145,9 @@ def setup_launch(coordinates: str, *, path_limits: bool = True, d2_form: bool = 
         phase.add_state("gamma", units="rad", lower=-math.pi, upper=math.pi, initial=math.pi / 2, final=0.0,
                         scale=1.0, description="flight-path angle from the local horizontal")
         phase.add_state("m", **mass)
-        phase.add_control("T", units="N", lower=0.0, upper=T_MAX, scale=T_MAX, description="thrust magnitude")
-        phase.add_control("alpha", units="rad", lower=-math.pi, upper=math.pi, scale=1.0,
+        phase.add_control("T", units="N", lower=0.0, upper=T_MAX, scale=T_MAX, initial=T_MAX,
+                          description="thrust magnitude")
+        phase.add_control("alpha", units="rad", lower=-math.pi, upper=math.pi, scale=1.0, initial=0.0,
                           description="thrust angle from the velocity vector")
 
         def rates(x, u):
@@ -163,6 +164,8 @@ def setup_launch(coordinates: str, *, path_limits: bool = True, d2_form: bool = 
     def launch(t, x, u, p):
         return rates(x, u)[0]
 
+    phase.add_monotonic_constraint("m", "decreasing")      # Rea eq. 6.26 (core, was an NLP-level addition)
+
     if coordinates != "normal_tangential":
         phase.add_path_constraint("thrust magnitude |T|^2 <= T_max^2", lambda t, x, u, p: air(x, u)[2],
                                   upper=T_MAX ** 2, units="N^2")
@@ -176,14 +179,16 @@ def setup_launch(coordinates: str, *, path_limits: bool = True, d2_form: bool = 
 
 
 def initial_controls(coordinates: str) -> dict:
-    """Node-1 controls (Rea Ch. 4: straight up at maximum thrust)."""
+    """Node-1 controls (Rea Ch. 4: straight up at maximum thrust); ``setup_launch`` fixes them with the
+    core's ``add_control(..., initial=...)`` (the values are repeated there)."""
     return {"cartesian": {"Tx": T_MAX, "Ty": 0.0}, "radial_transverse": {"TR": T_MAX, "Ttheta": 0.0},
             "normal_tangential": {"T": T_MAX, "alpha": 0.0}}[coordinates]
 
 
 def extras_for(coordinates: str) -> NlpExtras:
-    return NlpExtras(initial_controls={"ascent": initial_controls(coordinates)},
-                     monotone_decreasing=(("ascent", "m"),))
+    """Nothing left to add at NLP level: node-1 controls and mass monotonicity are declared in the problem
+    (core API). Kept for callers of the old bootstrap hook."""
+    return NlpExtras()
 
 
 def appendix_e_guess(problem: Problem, mesh, coordinates: str, *, final_time: float = GUESS_FINAL_TIME,

@@ -15,7 +15,7 @@ from __future__ import annotations
 from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE
 from ps_guidance.ocp import Free
 from ps_guidance.problems.rea import _ascent3d
-from ps_guidance.problems.rea.guess import BootstrapStage
+from ps_guidance.problems.rea.guess import BootstrapStage, cold_start_hook
 
 NAME = "rea_ascent_single_stage"
 DESCRIPTION = "Rea Table 8.1 single-stage guidance vehicle, 3-D, q <= 15 kPa, a <= 4 g: maximise m_f/m_o"
@@ -46,5 +46,5 @@ def initial_guess(problem, mesh, *, final_time: float = GUESS_FINAL_TIME, range_
     return _ascent3d.appendix_e_guess(problem, mesh, MISSION, final_time=final_time, range_angle=range_angle)
 
 
-def extras(problem):
-    return _ascent3d.extras_for(MISSION)
+
+cold_start = cold_start_hook(__name__)   # registry hook: `ps-guidance solve` bootstraps like `report`

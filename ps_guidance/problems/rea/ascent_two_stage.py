@@ -15,7 +15,7 @@ from __future__ import annotations
 from ps_guidance.models import REA_TWO_STAGE
 from ps_guidance.ocp import Free
 from ps_guidance.problems.rea import _ascent3d
-from ps_guidance.problems.rea.guess import BootstrapStage
+from ps_guidance.problems.rea.guess import BootstrapStage, cold_start_hook
 
 NAME = "rea_ascent_two_stage"
 DESCRIPTION = "Rea Ch. 7 two-stage (K-1-like) 3-D ascent, q <= 15 kPa, a <= 4 g: maximise m_f/m_o"
@@ -46,5 +46,5 @@ def initial_guess(problem, mesh):
                                       range_angle=GUESS_RANGE_ANGLE, stage_times=(GUESS_STAGING_TIME,))
 
 
-def extras(problem):
-    return _ascent3d.extras_for(MISSION)
+
+cold_start = cold_start_hook(__name__)   # registry hook: `ps-guidance solve` bootstraps like `report`

@@ -14,11 +14,15 @@
   back as its own guess (Ch. 7.2 step 4: "repeatedly feeding the infeasible result back").
 
 A problem module that supports the bootstrap exposes ``setup(**kwargs)``, ``initial_guess(problem,
-mesh)``, ``extras(problem)`` (node-1 controls, mass monotonicity; see :mod:`._nlp`) and
-``BOOTSTRAP`` (a tuple of :class:`BootstrapStage`); :func:`cold_start` runs it.
+mesh)`` and ``BOOTSTRAP`` (a tuple of :class:`BootstrapStage`); :func:`cold_start` runs it. Node-1 controls
+and mass monotonicity are part of the problem (core API); an optional ``extras(problem)`` returning
+:class:`._nlp.NlpExtras` is still honoured for anything the core cannot express. ``cold_start =
+cold_start_hook(__name__)`` in the module makes the registry (``ProblemEntry.solve``, ``ps-guidance solve``)
+use the bootstrap too.
 """
 from __future__ import annotations
 
+import importlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -208,6 +212,16 @@ def cold_start(module, points=None, *, second_order: bool = False, segments: int
     return ColdStart(previous, solver, problem, tuple(history))
 
 
-__all__ = ["BootstrapStage", "ColdStart", "PolarGuess", "StageRecord", "bootstrap", "cold_start", "cubic",
+def cold_start_hook(module_name: str):
+    """The registry's ``cold_start`` hook for a problem module (see :mod:`ps_guidance.problems`)."""
+    def hook(points=None, *, segments: int = 1, second_order: bool = False, continuous_controls: bool = True,
+             **kwargs) -> ColdStart:
+        return cold_start(importlib.import_module(module_name), points, second_order=second_order,
+                          segments=segments, continuous_controls=continuous_controls, **kwargs)
+    hook.__doc__ = f"Solve {module_name} from nothing: App. E guess + Rea Ch. 7.2 bootstrap (:func:`cold_start`)."
+    return hook
+
+
+__all__ = ["BootstrapStage", "cold_start_hook", "ColdStart", "PolarGuess", "StageRecord", "bootstrap", "cold_start", "cubic",
            "make_mesh", "phase_times", "polar_ascent_guess", "primal_guess"]
 bootstrap = cold_start

@@ -9,6 +9,7 @@ docs/rea_problems.md and REFERENCE_VALUE below (propellant fraction (m_o - m_f)/
 from __future__ import annotations
 
 from ps_guidance.problems.rea import _launch2d
+from ps_guidance.problems.rea.guess import cold_start_hook
 
 COORDINATES = "cartesian"
 NAME = "rea_launch2d_cartesian"
@@ -31,5 +32,5 @@ def initial_guess(problem, mesh):
     return _launch2d.appendix_e_guess(problem, mesh, COORDINATES)
 
 
-def extras(problem):
-    return _launch2d.extras_for(COORDINATES)
+
+cold_start = cold_start_hook(__name__)   # registry hook: `ps-guidance solve` bootstraps like `report`

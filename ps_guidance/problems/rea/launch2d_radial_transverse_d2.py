@@ -8,6 +8,7 @@ Rea Ch. 5) and θ̈ = T_θ/(mR) + D_θ/(mR) - 2 V_R V_θ/R² (eq. 5.34).
 from __future__ import annotations
 
 from ps_guidance.problems.rea import _launch2d
+from ps_guidance.problems.rea.guess import cold_start_hook
 
 COORDINATES = "radial_transverse"
 NAME = "rea_launch2d_radial_transverse_d2"
@@ -29,5 +30,5 @@ def initial_guess(problem, mesh):
     return _launch2d.appendix_e_guess(problem, mesh, COORDINATES)
 
 
-def extras(problem):
-    return _launch2d.extras_for(COORDINATES)
+
+cold_start = cold_start_hook(__name__)   # registry hook: `ps-guidance solve` bootstraps like `report`
