@@ -181,9 +181,11 @@ def main(args: list[str] | None = None) -> int:
                     log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
                              f"m={x[6]:8.1f} kg")
                     next_report = t + 10.0
-            self.publish_state(t, x, sequence + 1)
+            if end != "guidance cutoff":       # after a cutoff the last state published is the final one
+                sequence += 1
+                self.publish_state(t, x, sequence)
             summary = {"scenario": p["scenario"], "mode": p["mode"], "end": end or "shutdown",
-                       "states_published": sequence + 1, "command_timeouts": timeouts,
+                       "states_published": sequence, "command_timeouts": timeouts,
                        "status_counts": {str(k): v for k, v in sorted(statuses.items())},
                        "wall_time_s": time.monotonic() - wall_start, "max_q_pa": max_q,
                        "max_sensed_accel_g": max_accel, **self.scenario.summary(t, x)}

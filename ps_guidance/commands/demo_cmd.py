@@ -87,6 +87,10 @@ def run_demo(args) -> int:
                           step_s=min(0.02, args.cycle or 0.1), t_final_s=1500.0, command_timeout_s=60.0)
         guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
                                stale_after_s=30.0)
+        if args.realtime is None:
+            # Lockstep: simulated time waits for each re-solve, so a wall-time budget would only make the
+            # flight depend on machine load. Converge instead (the budget still caps a runaway solve).
+            guidance_params.update(solve_budget_s=10.0)
     if args.realtime is not None:
         sim_params.update(mode="realtime", speed=float(args.realtime))
     children: list[ManagedProcess] = []

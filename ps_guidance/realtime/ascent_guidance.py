@@ -59,6 +59,11 @@ class AscentGuidanceConfig:
     tf_max : upper bound on the insertion time [s].
     q_limit_fraction : the planner's q limit as a fraction of the vehicle's (a margin for the tracking
         error between re-plans; Rea planned to the limit itself).
+    tf_rate_limit : on re-solves the insertion time may move by at most this many seconds per second of
+        mission time since the previous plan (None: free). Why: with burn-coast-burn optima whose value
+        keeps improving as the coast lengthens, every converged re-solve can postpone the second burn a
+        little; unbounded, insertion then recedes as fast as time passes and never comes (seen over DDS:
+        1500 s of coast, no cutoff). A limit below 1 guarantees the time-to-go shrinks.
     """
 
     near_duration: float | None = 20.0
@@ -70,9 +75,10 @@ class AscentGuidanceConfig:
     near_fraction_cap: float = 0.5
     tf_max: float = 3000.0
     q_limit_fraction: float = 1.0
+    tf_rate_limit: float | None = 0.5
 
 
-REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20)
+REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_limit=None)
 """Rea Ch. 8: one phase of 20 LGL points, simplified aerodynamics (plus our q slack, Rea's "relax the
 constraint when necessary")."""
 
@@ -244,6 +250,12 @@ class AscentGuidanceProblem(GuidanceProblem):
         times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
         solver.fix_initial_state(first_phase, states)
         tf_bounds = (times[self.phase_names[-1]][0] + 0.05, self.config.tf_max)
+        if previous is not None and not first and self.config.tf_rate_limit is not None:
+            elapsed = max(t0 - float(previous.phases[0].t0), 0.0)
+            window = self.config.tf_rate_limit * elapsed
+            tf_bounds = (max(tf_bounds[0], tf_previous - window), min(tf_bounds[1], tf_previous + window))
+            if tf_bounds[0] > tf_bounds[1]:          # the previous insertion time is already too close
+                tf_bounds = (tf_bounds[0], tf_bounds[0])
         if self.config.near_duration is None:
             solver.set_time("ascent", t0=t0, tf=tf_bounds)
         else:

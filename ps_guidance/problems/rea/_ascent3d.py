@@ -25,7 +25,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ps_guidance.models import (EARTH_REA, STANDARD_GRAVITY, SimplifiedAerodynamics, flight_quantities,
+from ps_guidance.models import (EARTH_REA, STANDARD_GRAVITY, SimplifiedAerodynamics, body_to_inertial_components,
+                                flight_quantities,
                                 launch_initial_state, quaternion_from_matrix, quaternion_norm_squared,
                                 sensed_acceleration_squared, terminal_constraint_residuals, translational_dynamics)
 from ps_guidance.ocp import Free, Phase, Problem
@@ -82,11 +83,18 @@ def liftoff_controls(mission) -> dict:
 
 
 def setup_ascent(mission, *, name: str, description: str, aero: str = "simplified", path_limits: bool = True,
-                 final_time: Free, stage_time_guesses: tuple = (), fix_liftoff_controls: bool = True) -> Problem:
+                 final_time: Free, stage_time_guesses: tuple = (), fix_liftoff_controls: bool = True,
+                 fix_roll: bool = False) -> Problem:
     """Build the Ch. 6 problem for ``mission`` (see module docstring). ``final_time`` bounds t_f;
     ``stage_time_guesses`` are the staging-time guesses of multi-stage vehicles. Node-1 controls (eq. 6.51)
     and mass monotonicity (eq. 6.26) are declared with the core API (``add_control(initial=...)``,
-    ``add_monotonic_constraint``); ``fix_liftoff_controls=False`` leaves the first controls free."""
+    ``add_monotonic_constraint``); ``fix_liftoff_controls=False`` leaves the first controls free.
+
+    ``fix_roll`` [ours, not Rea]: the roll about body +X is (nearly) a null direction of the NLP for an
+    axisymmetric vehicle (Rea Ch. 7: "the φ Euler angle is unconstrained"), one singular Hessian direction per
+    node. With it, every node gets the row n·Z_body = 0 (body +Z in the launch plane, n its normal; at node 1
+    Z is east, so the App. D attitude satisfies it), which fixes roll and nothing else while body +X stays
+    off n. See docs/rea_problems.md (performance)."""
     vehicle, planet, target = mission.vehicle, mission.vehicle.planet, mission.target
     atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -134,6 +142,13 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
             return out
 
         phase.add_monotonic_constraint("m", "decreasing")          # Rea eq. 6.26
+        if fix_roll:
+            normal = orbit_plane_axes(mission)[2]
+            phase.add_path_constraint(
+                "roll: body Z in the launch plane",
+                lambda t, x, u, p, n=normal: sum(float(n[k]) * c for k, c in enumerate(
+                    body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0.0, 0.0, 1.0))),
+                lower=0.0, upper=0.0, scale=1.0)
         phase.add_path_constraint("unit quaternion |q|^2 = 1",
                                   lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
                                   lower=1.0, upper=1.0)

@@ -37,9 +37,11 @@ BOOTSTRAP = (BootstrapStage(points=10, setup_kwargs={"path_limits": False}, max_
              BootstrapStage(points=None, setup_kwargs={"path_limits": False}, max_iter=500))
 
 
-def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX, tf_min: float = 100.0):
+def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX, tf_min: float = 100.0,
+          fix_roll: bool = False, fix_liftoff_controls: bool = True):
     return _ascent3d.setup_ascent(MISSION, name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
-                                  final_time=Free(tf_min, tf_max, guess=GUESS_FINAL_TIME))
+                                  final_time=Free(tf_min, tf_max, guess=GUESS_FINAL_TIME), fix_roll=fix_roll,
+                                  fix_liftoff_controls=fix_liftoff_controls)
 
 
 def initial_guess(problem, mesh, *, final_time: float = GUESS_FINAL_TIME, range_angle: float = GUESS_RANGE_ANGLE):
