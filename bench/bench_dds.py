@@ -40,6 +40,8 @@ def pct(values, q):
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--duration", type=float, default=10.0, help="seconds per measurement")
+    parser.add_argument("--demo-case", default="ours-IV", help="case of the lockstep demo to time (vertical-ascent "
+                        "for a quick run)")
     args = parser.parse_args()
     require_loopback()
     import rclpy
@@ -151,7 +153,8 @@ def main() -> int:
 
     # 4: lockstep demo ----------------------------------------------------------------------
     with tempfile.TemporaryDirectory() as tmp:
-        out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", f"{tmp}/demo"],
+        out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", args.demo_case, "--json",
+                              "--bag", f"{tmp}/demo"],
                              env=env, capture_output=True, text=True, timeout=900)
         demo = json.loads(out.stdout.strip().splitlines()[-1])
         results["lockstep_demo"] = {"wall_time_s": demo["demo_wall_time_s"], "sim_loop_s": demo["wall_time_s"],
@@ -169,7 +172,7 @@ def main() -> int:
     for topic, r in results["recorder"].items():
         print(f"recorder {topic:<18} sent {r['sent']:5d}  recorded {r['recorded']:5d}  dropped {r['dropped']}")
     d = results["lockstep_demo"]
-    print(f"lockstep demo: {d['cycles']} cycles, sim loop {d['sim_loop_s']:.2f} s ({d['ms_per_cycle']:.2f} ms/cycle), "
+    print(f"lockstep demo ({args.demo_case}): {d['cycles']} cycles, sim loop {d['sim_loop_s']:.2f} s ({d['ms_per_cycle']:.2f} ms/cycle), "
           f"whole run {d['wall_time_s']:.1f} s")
     print("JSON " + json.dumps(results))
     return 0

@@ -2,12 +2,14 @@
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/bench_rea.py [timing] [optima] [d2] [goddard] [--repeat 5]
 
-* ``timing``  — 3-D single-stage guidance problem (Table 8.1), D², at 20/30/40 nodes: cold (the whole
-  bootstrap from nothing, and one cold IPOPT solve from the converged primal) and warm (re-solve after a
-  small perturbation of the initial state, primal + dual warm start through ``Solver.solve(previous)``),
-  medians of ``--repeat`` runs, side by side with ratios; machine load printed.
+* ``timing``  — 3-D single-stage guidance problem (Table 8.1) at 20/30/40 nodes in three variants
+  (``TIMING_VARIANTS``: Rea's D² with pinned node-1 controls; D with roll fixed and node-1 controls free;
+  the same with the real-time early exit): cold (one cold IPOPT solve from the converged primal) and warm
+  (re-solve after a small perturbation of the lift-off state, primal + dual warm start through
+  ``Solver.solve(previous)``), medians of ``--repeat`` runs, side by side with ratios; machine load printed.
 * ``optima``  — local-optima study of the same problem: short-coast basin (App. E guess t_f = 700 s) and
   the half-orbit-coast basin (seeded with t_f ≥ 2000 s, then released) at N = 20 … 80.
+* ``coast``   — burn–coast–burn formulation (``rea_ascent_single_stage_coast``): basins by t_f cap, N continuation.
 * ``d2``      — 2-D launch, D vs D² in three coordinate systems at 20 and 40 nodes (cost, iterations, time).
 * ``goddard`` — single-stage (both thrust variants) and the core's two-stage Goddard at increasing N.
 
@@ -45,44 +47,94 @@ def _save(section: str, data) -> None:
     RESULTS.write_text(json.dumps(merged, indent=1, default=float))
 
 
-def timing(repeat: int = 5) -> None:
-    print(f"# 3-D single-stage (Table 8.1), D², load {_load()}, {os.cpu_count()} cpus")
+TIMING_VARIANTS = {
+    # name: (D², fix_roll, release node-1 controls in re-solves, WarmStartOptions.real_time())
+    "rea": (True, False, False, False),          # the thesis formulation as shipped before (D², pinned node 1)
+    "d_roll": (False, True, True, False),        # D, roll fixed, node-1 controls free, tol 1e-8
+    "d_roll_rt": (False, True, True, True),      # same, real-time early exit (tol 1e-6, acceptable 1e-4)
+}
+
+
+def timing(repeat: int = 5, variants=("rea", "d_roll", "d_roll_rt"), points=(20, 30, 40)) -> None:
+    """Cold and warm solves of the Table 8.1 problem. The N = 20 plan comes from the bootstrap; N = 30/40
+    are continued from it (a cold bootstrap straight at 30 lands in a poor point, docs). Warm = re-solve
+    after perturbing the lift-off state (σ 10 m, 0.5 m/s) from the converged primal+dual."""
+    from ps_guidance.solve import Solver, WarmStartOptions
+    print(f"# 3-D single-stage (Table 8.1), load {_load()}, {os.cpu_count()} cpus")
     rows = []
-    rng = np.random.default_rng(1)
-    for n in (20, 30, 40):
-        boot = [cold_start(single, n, second_order=True) for _ in range(max(1, repeat // 2))]
-        solver, solution = boot[-1].solver, boot[-1].solution
-        base = solution.phase().initial()
-        cold_times, cold_iters = [], []
-        for _ in range(repeat):
-            sol = solver.solve(primal_guess(solution, solver.transcribed.mesh), warm=False)
-            cold_times.append(sol.solve_time_s); cold_iters.append(sol.iterations)
-        warm_times, warm_iters, warm_ok = [], [], 0
-        for _ in range(repeat):
-            perturbed = dict(base)
-            for k in ("rx", "ry", "rz"):
-                perturbed[k] = base[k] + rng.normal(0.0, 10.0)     # 10 m
-            for k in ("vx", "vy", "vz"):
-                perturbed[k] = base[k] + rng.normal(0.0, 0.5)      # 0.5 m/s
-            solver.fix_initial_state("ascent", {k: v for k, v in perturbed.items() if k != "m"})
-            sol = solver.solve(solution, costates=False)
-            warm_times.append(sol.solve_time_s); warm_iters.append(sol.iterations); warm_ok += sol.success
-        solver.reset_bounds()
-        from ps_guidance.problems.rea._nlp import apply_extras  # noqa: F401  (bounds live in tp, reset keeps them)
-        row = dict(nodes=n, objective=solution.objective, tf=solution.phase().tf,
-                   bootstrap_s=statistics.median(b.total_solve_time_s for b in boot),
-                   bootstrap_iterations=boot[-1].total_iterations,
-                   cold_ms=1e3 * statistics.median(cold_times), cold_iterations=statistics.median(cold_iters),
-                   warm_ms=1e3 * statistics.median(warm_times), warm_iterations=statistics.median(warm_iters),
-                   warm_converged=f"{warm_ok}/{repeat}", build_s=solver.build_time_s)
-        row["cold_over_warm"] = row["cold_ms"] / row["warm_ms"]
-        rows.append(row)
-        print(f"N={n}: J={row['objective']:.6f} tf={row['tf']:.1f}s | bootstrap {row['bootstrap_s']:.2f}s "
-              f"({row['bootstrap_iterations']} it) | cold {row['cold_ms']:.0f} ms ({row['cold_iterations']:.0f} it) | "
-              f"warm {row['warm_ms']:.1f} ms ({row['warm_iterations']:.0f} it, {row['warm_converged']} converged) | "
-              f"cold/warm {row['cold_over_warm']:.1f}x | build {row['build_s']:.2f}s", flush=True)
+    for variant in variants:
+        d2, roll, release, real_time = TIMING_VARIANTS[variant]
+        seed = cold_start(single, 20, second_order=d2, setup_kwargs={"fix_roll": roll})
+        previous = seed.solution
+        for n in points:
+            rng = np.random.default_rng(1)
+            t = time.perf_counter()
+            problem = single.setup(fix_roll=roll)
+            tp_solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=d2))
+            solution = seed.solution if n == 20 else tp_solver.solve(primal_guess(previous, tp_solver.transcribed.mesh))
+            prepare_s = time.perf_counter() - t
+            solver = Solver(tp_solver.transcribed, None, WarmStartOptions.real_time() if real_time else WarmStartOptions())
+            if n == 20:
+                solver = Solver(seed.solver.transcribed, None,
+                                WarmStartOptions.real_time() if real_time else WarmStartOptions())
+            base = solution.phase().initial()
+            cold_times, cold_iters = [], []
+            for _ in range(repeat):
+                sol = solver.solve(primal_guess(solution, solver.transcribed.mesh), warm=False, costates=False)
+                cold_times.append(sol.solve_time_s); cold_iters.append(sol.iterations)
+            warm_times, warm_iters, statuses = [], [], []
+            for _ in range(repeat):
+                solver.reset_bounds()
+                perturbed = {k: base[k] + rng.normal(0.0, 10.0 if k[0] == "r" else 0.5) for k in base if k != "m"}
+                solver.fix_initial_state("ascent", perturbed)
+                if release:
+                    solver.set_control_bounds("ascent", "T", 0.0, single.MISSION.vehicle.max_thrust, where="initial")
+                    for c in ("qx", "qy", "qz", "qw"):
+                        solver.set_control_bounds("ascent", c, -1.0, 1.0, where="initial")
+                sol = solver.solve(solution, costates=False)
+                warm_times.append(sol.solve_time_s); warm_iters.append(sol.iterations); statuses.append(sol.status.value)
+            solver.reset_bounds()
+            if solution.success:
+                previous = solution
+            row = dict(variant=variant, nodes=n, status=solution.status.value, objective=solution.objective,
+                       tf=solution.phase().tf, prepare_s=prepare_s,
+                       cold_ms=1e3 * statistics.median(cold_times), cold_iterations=statistics.median(cold_iters),
+                       warm_ms=1e3 * statistics.median(warm_times), warm_iterations=statistics.median(warm_iters),
+                       warm_max_iterations=max(warm_iters), warm_statuses=statuses,
+                       ms_per_iteration=1e3 * sum(warm_times) / max(1, sum(warm_iters)), build_s=solver.build_time_s,
+                       load=_load())
+            row["cold_over_warm"] = row["cold_ms"] / row["warm_ms"]
+            rows.append(row)
+            print(f"{variant:10s} N={n}: {row['status']} J={row['objective']:.6f} tf={row['tf']:.1f}s | cold "
+                  f"{row['cold_ms']:.0f} ms ({row['cold_iterations']:.0f} it) | warm {row['warm_ms']:.1f} ms "
+                  f"({row['warm_iterations']:.0f} it, max {row['warm_max_iterations']}, {statuses}) | "
+                  f"{row['ms_per_iteration']:.1f} ms/it | cold/warm {row['cold_over_warm']:.1f}x | load {row['load']}",
+                  flush=True)
     print(f"# load after: {_load()}")
     _save("timing", {"load": _load(), "rows": rows})
+
+
+def coast_optima(meshes=({"burn1": 20, "coast": 8, "burn2": 10}, {"burn1": 30, "coast": 8, "burn2": 10},
+                         {"burn1": 40, "coast": 10, "burn2": 12}, {"burn1": 60, "coast": 10, "burn2": 12}),
+                 caps=(3000.0, 1100.0)) -> None:
+    """Burn–coast–burn formulation (rea_ascent_single_stage_coast): each t_f cap seeds a basin from the
+    single-phase 20-node plan, then N is raised by continuation."""
+    from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
+    seed = cold_start(single, 20, second_order=True).solution
+    rows = []
+    for cap in caps:
+        plan = seed
+        for pts in meshes:
+            t = time.perf_counter()
+            res = bcb.cold_start(pts, plan=plan, setup_kwargs={"tf_max": cap})
+            sol = res.solution
+            row = dict(cap=cap, mesh=pts, status=sol.status.value, iterations=res.history[-1].iterations,
+                       wall_s=time.perf_counter() - t, **bcb.phase_summary(sol))
+            rows.append(row)
+            print(row, flush=True)
+            if sol.success:
+                plan = sol
+    _save("coast_optima", rows)
 
 
 def optima(points=(20, 30, 40, 60, 80)) -> None:
@@ -98,20 +150,18 @@ def optima(points=(20, 30, 40, 60, 80)) -> None:
                 def guess(problem, mesh, tf=guess_tf):
                     return single.initial_guess(problem, mesh, final_time=tf, range_angle=0.35 * tf / 700.0)
                 module = type("M", (), dict(setup=single.setup, initial_guess=staticmethod(guess),
-                                            extras=staticmethod(single.extras), BOOTSTRAP=single.BOOTSTRAP))
+                                            BOOTSTRAP=single.BOOTSTRAP))
                 res = cold_start(module, n, second_order=True, setup_kwargs=kwargs)
                 seeded = res.solution
                 if kwargs:   # release the seeding bound, re-solve from the seeded optimum
                     problem = single.setup()
-                    solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True),
-                                          single.extras(problem))
+                    solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True))
                     sol = solver.solve(primal_guess(seeded, solver.transcribed.mesh))
                 else:
                     sol = seeded
             else:
                 problem = single.setup()
-                solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True),
-                                      single.extras(problem))
+                solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True))
                 sol = solver.solve(primal_guess(previous, solver.transcribed.mesh))
             previous = sol if sol.success else previous
             row = dict(basin=basin, nodes=n, status=sol.status.value, objective=sol.objective, tf=sol.phase().tf,
@@ -175,6 +225,7 @@ def goddard() -> None:
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 5
-    args = [a for a in args if not a.isdigit()] or ["goddard", "d2", "timing", "optima"]
+    args = [a for a in args if not a.isdigit()] or ["goddard", "d2", "timing", "optima", "coast"]
     for section in args:
-        {"timing": lambda: timing(repeat), "optima": optima, "d2": d2, "goddard": goddard}[section]()
+        {"timing": lambda: timing(repeat), "optima": optima, "d2": d2, "goddard": goddard,
+         "coast": coast_optima}[section]()

@@ -22,6 +22,7 @@ printed as one JSON line (prefix ``SIM_SUMMARY``) and published on
 from __future__ import annotations
 
 import json
+import math
 import sys
 import threading
 import time
@@ -108,6 +109,7 @@ def main(args: list[str] | None = None) -> int:
                     self.cond.wait(remaining)
 
         def publish_state(self, t: float, x: np.ndarray, sequence: int):
+            self._last_published_t = t
             stamp = seconds_to_time(t)
             clock = Clock()
             clock.clock = stamp
@@ -168,6 +170,20 @@ def main(args: list[str] | None = None) -> int:
                 if control is None:
                     raise RuntimeError(f"no usable command for state {sequence}; guidance is not flying")
                 t_cycle_start = t
+                cutoff_at = cmd.cutoff_time if cmd is not None else math.nan
+                if (math.isfinite(cutoff_at) and cutoff_at > 0.0
+                        and t_cycle_start <= cutoff_at < t_cycle_start + p["cycle_s"]):
+                    # engine cutoff scheduled inside this cycle: burn exactly up to it, then end
+                    remaining = cutoff_at - t_cycle_start
+                    steps = int(math.ceil(remaining / h - 1e-9))
+                    for i in range(steps):
+                        dt = min(h, remaining - i * h)
+                        x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, control, dt)
+                        q_pa, accel_g = self.scenario.monitor(t_cycle_start + i * h + dt, x, control)
+                        max_q, max_accel = max(max_q, q_pa), max(max_accel, accel_g)
+                    t = cutoff_at
+                    end = "guidance cutoff"
+                    break
                 for i in range(n_steps):
                     x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, control, h)
                     q_pa, accel_g = self.scenario.monitor(t_cycle_start + (i + 1) * h, x, control)
@@ -181,7 +197,7 @@ def main(args: list[str] | None = None) -> int:
                     log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
                              f"m={x[6]:8.1f} kg")
                     next_report = t + 10.0
-            if end != "guidance cutoff":       # after a cutoff the last state published is the final one
+            if t > self._last_published_t:   # the final state (after a scheduled cutoff or the last cycle)
                 sequence += 1
                 self.publish_state(t, x, sequence)
             summary = {"scenario": p["scenario"], "mode": p["mode"], "end": end or "shutdown",

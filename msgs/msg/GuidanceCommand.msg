@@ -45,3 +45,9 @@ uint8 phase_index
 # parallel arrays; the unit is part of the name. Empty for launch.
 string[] control_names
 float64[] control_values
+
+# Scheduled engine cutoff: mission time, s, at which guidance ends the burn on the target condition
+# (insertion). NaN (or <= 0, the message default) when none is scheduled yet. A vehicle (the simulator here) that integrates between
+# commands cuts the engine at this instant instead of at the next command, so insertion accuracy does
+# not depend on the command period (at 4 g, 0.1 s of extra burn is 39 m/s).
+float64 cutoff_time

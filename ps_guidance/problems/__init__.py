@@ -120,6 +120,7 @@ __all__ = ["REGISTRY", "ProblemEntry", "get", "names"]
 # Rea (2001) launch problems live in their own package (docs/rea_problems.md); merged here so that
 # the CLI, tests and benches see one registry. Imported last: it imports ProblemEntry from this module.
 from ps_guidance.problems.rea import REA_ENTRIES as _REA_ENTRIES  # noqa: E402
+from ps_guidance.problems.yan import YAN_ENTRIES as _YAN_ENTRIES  # noqa: E402
 
-for _entry in _REA_ENTRIES:
+for _entry in (*_REA_ENTRIES, *_YAN_ENTRIES):
     REGISTRY.setdefault(_entry.name, _entry)

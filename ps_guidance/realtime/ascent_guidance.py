@@ -28,12 +28,13 @@ from typing import Mapping
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, flight_quantities, launch_initial_state,
+from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body_to_inertial_components,
+                                flight_quantities, launch_initial_state,
                                 quaternion_norm_squared, sensed_acceleration_squared, terminal_constraint_residuals,
                                 translational_dynamics, truth_dynamics)
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
-from ps_guidance.problems.rea._ascent3d import V_UNIT, aero_model, smooth_atmosphere
+from ps_guidance.problems.rea._ascent3d import V_UNIT, aero_model, orbit_plane_axes, smooth_atmosphere
 from ps_guidance.problems.rea._nlp import NlpExtras, apply_extras
 from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
@@ -64,6 +65,13 @@ class AscentGuidanceConfig:
         keeps improving as the coast lengthens, every converged re-solve can postpone the second burn a
         little; unbounded, insertion then recedes as fast as time passes and never comes (seen over DDS:
         1500 s of coast, no cutoff). A limit below 1 guarantees the time-to-go shrinks.
+    fix_roll : one equality per node, n·Z_body = 0 (body +Z in the launch plane, n its normal), as
+        ``problems.rea._ascent3d.setup_ascent(fix_roll=True)``: the roll about the thrust axis is a flat
+        direction of the NLP (near-axisymmetric aerodynamics) that costs IPOPT tens of regularised
+        iterations; the lift-off attitude (Z east) satisfies the row, and the pointing of body +X is free.
+    coast_attitude_weight : w of ∫ w (1 − T/T_max) |X_body − V/|V||² dt [m_o per s]: in a coast (T = 0)
+        the whole attitude is a flat direction (the engine slews between burnout and ignition attitudes
+        anyway); this makes it a prograde hold and the Hessian regular there; 0 disables it.
     """
 
     near_duration: float | None = 20.0
@@ -76,6 +84,8 @@ class AscentGuidanceConfig:
     tf_max: float = 3000.0
     q_limit_fraction: float = 1.0
     tf_rate_limit: float | None = 0.5
+    fix_roll: bool = False
+    coast_attitude_weight: float = 0.0
 
 
 REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_limit=None)
@@ -135,6 +145,13 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
         phase.add_path_constraint("unit quaternion |q|^2 = 1",
                                   lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
                                   lower=1.0, upper=1.0)
+        if config.fix_roll:
+            normal = orbit_plane_axes(mission)[2]
+            phase.add_path_constraint(
+                "roll: body Z in the launch plane",
+                lambda t, x, u, p, n=normal: sum(float(n[k]) * c for k, c in enumerate(
+                    body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0.0, 0.0, 1.0))),
+                lower=0.0, upper=0.0, scale=1.0)
         if relax:
             phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
                                       lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,
@@ -147,6 +164,19 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
         phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
                                   lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)),
                                   upper=a_max ** 2, units="m^2/s^4")
+        if config.coast_attitude_weight > 0.0:
+            w_coast = config.coast_attitude_weight
+
+            def _coast_term(t, x, u, p):
+                bx, by, bz = body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 1.0, 0.0, 0.0)
+                speed = (x.vx * x.vx + x.vy * x.vy + x.vz * x.vz) ** 0.5
+                miss = (bx - x.vx / speed) ** 2 + (by - x.vy / speed) ** 2 + (bz - x.vz / speed) ** 2
+                return -w_coast * (1.0 - u.T / t_max) * miss
+
+            if relax:
+                phase.lagrange(lambda t, x, u, p: -weight * u.q_slack / q_max + _coast_term(t, x, u, p))
+            else:
+                phase.lagrange(_coast_term)
     names = [name for name, _, _ in layout]
     if len(names) == 2:
         problem.link("near", "far", continuous=list(STATES))

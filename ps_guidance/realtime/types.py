@@ -93,6 +93,7 @@ class Command:
     state_age: float = 0.0        # s
     phase_index: int = 0
     controls: dict[str, float] = field(default_factory=dict)
+    cutoff_time: float = float("nan")   # s mission time of the scheduled engine cutoff (NaN: none)
 
     def __post_init__(self):
         object.__setattr__(self, "thrust_direction", _frozen_array(self.thrust_direction, 3))

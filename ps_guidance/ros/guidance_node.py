@@ -65,7 +65,9 @@ class EngineLaw:
         command = self.engine.command_at(state.time)
         plan = self.engine.current_plan
         plan_age = 0.0 if plan is None else state.time - float(plan.snapshot.times[0])
-        return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age)
+        cutoff = getattr(plan, "cutoff_time", None) if plan is not None else None
+        return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age,
+                       cutoff_time=float("nan") if cutoff is None else float(cutoff))
 
 
 def build_pseudospectral_engine(case_name: str):

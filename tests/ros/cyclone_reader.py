@@ -67,6 +67,7 @@ class GuidanceCommand(IdlStruct, typename="ps_guidance_msgs::msg::dds_::Guidance
     phase_index: uint8 = 0
     control_names: sequence[str] = None
     control_values: sequence[float64] = None
+    cutoff_time: float64 = 0.0
 
 
 def main() -> int:

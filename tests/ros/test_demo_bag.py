@@ -36,7 +36,7 @@ def test_demo_records_a_bag_that_rosbags_and_mcap_ros2_read_identically(tmp_path
 
     ros_node.create_subscription(VehicleState, "/vehicle/state", on_state, 1000)
     bag = tmp_path / "run"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag),
+    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "vertical-ascent", "--json", "--bag", str(bag),
                           "--observers", "1"],
                          env=node_env(), capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -127,7 +127,7 @@ def test_recorder_killed_with_sigkill_leaves_a_recoverable_bag(tmp_path, ros_nod
 def test_report_of_a_bag_summarises_and_plots(tmp_path):
     """`ps-guidance report BAG`: the table rows from the bag's summary and PNG figures."""
     bag = tmp_path / "run"
-    demo = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag)],
+    demo = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "vertical-ascent", "--json", "--bag", str(bag)],
                           env=node_env(), capture_output=True, text=True, timeout=600)
     assert demo.returncode == 0, demo.stderr[-2000:]
     summary = json.loads(demo.stdout.strip().splitlines()[-1])

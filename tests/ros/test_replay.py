@@ -53,7 +53,7 @@ def test_replay_delivers_every_message_in_order_with_its_timing(tmp_path, ros_no
 
 def test_re_guidance_against_a_demo_bag_reproduces_every_command(tmp_path):
     bag = tmp_path / "demo"
-    demo = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--json", "--bag", str(bag)],
+    demo = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "vertical-ascent", "--json", "--bag", str(bag)],
                           env=node_env(), capture_output=True, text=True, timeout=600)
     assert demo.returncode == 0, demo.stderr[-2000:]
     states = json.loads(demo.stdout.strip().splitlines()[-1])["states_published"]

@@ -25,6 +25,8 @@ REA_ENTRIES: tuple = (
     ProblemEntry("rea_launch2d_normal_tangential", _P + "launch2d_normal_tangential", 20),
     ProblemEntry("rea_ascent_single_stage", _P + "ascent_single_stage", 20, second_order=True),
     ProblemEntry("rea_ascent_single_stage_d", _P + "ascent_single_stage", 20),
+    ProblemEntry("rea_ascent_single_stage_coast", _P + "ascent_single_stage_coast",
+                 (("burn1", 20), ("coast", 8), ("burn2", 10))),
     ProblemEntry("rea_ascent_two_stage", _P + "ascent_two_stage", (("stage1", 20), ("stage2", 30)), second_order=True),
 )
 
@@ -51,6 +53,10 @@ def solve_entry(entry: ProblemEntry, points=None, *, second_order: bool | None =
     second_order = entry.second_order if second_order is None else second_order
     if points is None:
         points = (dict(entry.default_points) if isinstance(entry.default_points, tuple) else entry.default_points)
+    hook = getattr(module, "cold_start", None)
+    if callable(hook):          # the module's own registry hook (multi-phase seeds, App. E + bootstrap)
+        return hook(points, segments=entry.default_segments, second_order=second_order,
+                    continuous_controls=entry.continuous_controls, verbose=verbose)
     return cold_start(module, points, second_order=second_order, continuous_controls=entry.continuous_controls,
                       stages=None if hasattr(module, "initial_guess") else (), verbose=verbose)
 

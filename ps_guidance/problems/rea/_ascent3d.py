@@ -84,7 +84,7 @@ def liftoff_controls(mission) -> dict:
 
 def setup_ascent(mission, *, name: str, description: str, aero: str = "simplified", path_limits: bool = True,
                  final_time: Free, stage_time_guesses: tuple = (), fix_liftoff_controls: bool = True,
-                 fix_roll: bool = False) -> Problem:
+                 fix_roll: bool = False, final_mass_floor: float | None = None) -> Problem:
     """Build the Ch. 6 problem for ``mission`` (see module docstring). ``final_time`` bounds t_f;
     ``stage_time_guesses`` are the staging-time guesses of multi-stage vehicles. Node-1 controls (eq. 6.51)
     and mass monotonicity (eq. 6.26) are declared with the core API (``add_control(initial=...)``,
@@ -94,7 +94,10 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
     axisymmetric vehicle (Rea Ch. 7: "the φ Euler angle is unconstrained"), one singular Hessian direction per
     node. With it, every node gets the row n·Z_body = 0 (body +Z in the launch plane, n its normal; at node 1
     Z is east, so the App. D attitude satisfies it), which fixes roll and nothing else while body +X stays
-    off n. See docs/rea_problems.md (performance)."""
+    off n. See docs/rea_problems.md (performance).
+
+    ``final_mass_floor`` [ours]: replaces the last stage's lower mass bound (its dry mass) — a diagnostic
+    relaxation ("phantom propellant") that measures how far an infeasible vehicle is from reaching the orbit."""
     vehicle, planet, target = mission.vehicle, mission.vehicle.planet, mission.target
     atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -109,6 +112,8 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
         tf = final_time if last else Free(1.0, final_time.upper, guess=stage_time_guesses[index])
         phase = problem.add_phase(Phase(phase_name, t0=t0, tf=tf, time_units="s", time_scale=1000.0))
         m_low, m_high = vehicle.stage_mass_bounds(index)
+        if last and final_mass_floor is not None:
+            m_low = float(final_mass_floor)
         first = index == 0
         for k, axis in enumerate("xyz"):
             phase.add_state(f"r{axis}", units="m", initial=float(start.position[k]) if first else None,

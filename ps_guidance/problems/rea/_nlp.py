@@ -1,4 +1,9 @@
-"""NLP-level additions the core's Problem API does not express (see docs/rea_problems.md, "core gaps").
+"""NLP-level additions to a transcribed problem (legacy path, see docs/rea_problems.md, "core gaps").
+
+**The problems of this package no longer use it**: node-1 controls are ``Phase.add_control(..., initial=...)``
+and mass monotonicity is ``Phase.add_monotonic_constraint`` in the core. :class:`NlpExtras` /
+:func:`apply_extras` stay (unchanged behaviour) for callers that transcribe their own problems, e.g.
+``ps_guidance.realtime.ascent_guidance``. Originally:
 
 Two things Rea's launch problems need that a :class:`~ps_guidance.ocp.Problem` cannot declare:
 

@@ -5,7 +5,8 @@ solves one 20-node phase]. Same vehicle, physics, limits, terminal orbit and obj
 
 Phases (linked: R, V, m continuous; times ordered, t0 of each = tf of the previous):
 
-* ``burn1`` — lift-off to main-engine cut-off: states R, V, m; controls T ∈ [0, T_max] and the quaternion;
+* ``burn1`` — lift-off to main-engine cut-off: states R, V, m; controls T ∈ [MIN_THROTTLE·T_max, T_max] (floor
+  [ours], default 0; see docs: a coast can still hide inside a burn phase) and the quaternion;
   q ≤ 15 kPa, |a| ≤ 4 g, |q|² = 1, mass monotonicity; node-1 state and controls fixed (eq. 6.51);
 * ``coast`` — T ≡ 0, no attitude (it has no effect with T = 0 except through aero, here evaluated at zero
   angle of attack: drag along −V_rel), ṁ = 0; q ≤ 15 kPa; **no controls** (removes the attitude null space of
@@ -42,6 +43,7 @@ DEFAULT_POINTS = {"burn1": 20, "coast": 8, "burn2": 10}
 TF_MAX = _single.TF_MAX
 MIN_DURATION = 1.0               # s, per phase [ours]
 SWITCH_THRESHOLD = 0.02          # T < 2 % T_max marks the coast in the single-phase seed [ours]
+MIN_THROTTLE = 0.0               # burn-phase thrust floor [ours]; 0.05 was tried: coast collapses anyway (docs)
 
 REFERENCE_VALUE = _single.REFERENCE_VALUE
 REFERENCE_UNITS = "m_o"
@@ -57,7 +59,7 @@ def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_
     phase = problem.add_phase(Phase(name, t0=t0, tf=tf, time_units="s", time_scale=1000.0,
                                     min_duration=MIN_DURATION))
     _states(phase, start if first else None)
-    phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, initial=liftoff.get("T"),
+    phase.add_control("T", units="N", lower=MIN_THROTTLE * t_max, upper=t_max, scale=t_max, initial=liftoff.get("T"),
                       description="thrust along body +X")
     for c in ("qx", "qy", "qz", "qw"):
         phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0, initial=liftoff.get(c),
@@ -215,7 +217,8 @@ def guess_from_plan(problem, mesh, plan, switch_times=None) -> Guess:
             q = np.vstack([controls[c] for c in ("qx", "qy", "qz", "qw")])
             q /= np.linalg.norm(q, axis=0)
             controls.update({c: q[i] for i, c in enumerate(("qx", "qy", "qz", "qw"))})
-            controls["T"] = np.clip(controls["T"], 0.0, MISSION.vehicle.max_thrust)
+            controls["T"] = np.clip(controls["T"], MIN_THROTTLE * MISSION.vehicle.max_thrust,
+                                    MISSION.vehicle.max_thrust)
         phases[name] = PhaseGuess(a, b, states, controls)
     return Guess(mesh, phases, {})
 
@@ -229,7 +232,7 @@ def make_mesh(problem, points=None, segments: int = 1):
     return Mesh(tuple((name, PhaseMesh.uniform(int(points[name]), int(seg.get(name, 1)))) for name in PHASES))
 
 
-def cold_start(points=None, *, segments=1, second_order: bool = True, continuous_controls: bool = True,
+def cold_start(points=None, *, segments=1, second_order: bool = False, continuous_controls: bool = True,
                plan=None, setup_kwargs=None, max_iter: int = 3000, solver_options=None, verbose: bool = False):
     """Solve from nothing (module docstring); ``plan`` = a seed plan (single- or multi-phase) instead of the
     single-phase bootstrap. Returns a :class:`~.guess.ColdStart`."""

@@ -35,10 +35,13 @@ BOOTSTRAP = (BootstrapStage(points=10, setup_kwargs={"path_limits": False, "aero
              BootstrapStage(points=None, setup_kwargs={"path_limits": False, "aero": "simplified"}, max_iter=500))
 
 
-def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX):
+def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX,
+          final_mass_floor: float | None = None):
+    """``final_mass_floor`` (kg) replaces the stage-2 dry-mass bound: the "phantom propellant" diagnostic
+    (docs/rea_problems.md, two-stage finding)."""
     return _ascent3d.setup_ascent(MISSION, name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
                                   final_time=Free(100.0, tf_max, guess=GUESS_FINAL_TIME),
-                                  stage_time_guesses=(GUESS_STAGING_TIME,))
+                                  stage_time_guesses=(GUESS_STAGING_TIME,), final_mass_floor=final_mass_floor)
 
 
 def initial_guess(problem, mesh):
