@@ -3,8 +3,9 @@
 Publishes ``/vehicle/state`` (ps_guidance_msgs/VehicleState) once per
 ``cycle_s`` of simulated time and ``/clock`` (rosgraph_msgs/Clock) so nodes
 with ``use_sim_time`` follow simulated time. Applies the latest
-``/guidance/command`` thrust vector with a zero-order hold over the cycle and
-integrates with fixed RK4 steps of ``step_s``.
+``/guidance/command`` (the scenario's control from it: thrust and attitude for
+the launch, ``cart_force[N]`` for ``yan_pendulum``) with a zero-order hold over
+the cycle and integrates with fixed RK4 steps of ``step_s``.
 
 Time modes:
 
@@ -53,6 +54,9 @@ SIM_PARAMETERS = (
     ParameterSpec("density_scale", float, 1.0, "rea_single_stage: true / standard density", "", 0.1, 10.0),
     ParameterSpec("min_clock_subscribers", int, 0, "start only when this many subscribers listen to /clock",
                   "", 0, 100),
+    ParameterSpec("process_noise", bool, False, "yan_pendulum: Eq. 2.100 process-noise accelerations, drawn "
+                  "once per cycle and held"),
+    ParameterSpec("noise_seed", int, 0, "yan_pendulum: seed of the process noise", "", 0),
 )
 
 
@@ -80,6 +84,8 @@ def main(args: list[str] | None = None) -> int:
             if self.params["scenario"] == "rea_single_stage":
                 options.update(aero=self.params["truth_aero"], thrust_scale=self.params["thrust_scale"],
                                isp_scale=self.params["isp_scale"], density_scale=self.params["density_scale"])
+            elif self.params["scenario"] == "yan_pendulum":
+                options.update(process_noise=self.params["process_noise"], noise_seed=self.params["noise_seed"])
             self.scenario = scenario_class(**options)
             self.scenario_radius = (self.scenario.vehicle.planet.radius if hasattr(self.scenario, "vehicle")
                                     else 6_378_137.0)
@@ -117,9 +123,15 @@ def main(args: list[str] | None = None) -> int:
             msg = VehicleState()
             msg.header.stamp, msg.header.frame_id = stamp, self.params["frame_id"]
             msg.sequence, msg.mission_time = sequence, t
-            msg.position.x, msg.position.y, msg.position.z = (float(v) for v in x[0:3])
-            msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(v) for v in x[3:6])
-            msg.mass = float(x[6])
+            if hasattr(self.scenario, "vehicle_state"):     # scenarios with their own state vector
+                position, velocity, mass, extra = self.scenario.vehicle_state(x)
+                msg.extra_state_names = list(extra.keys())
+                msg.extra_state = [float(v) for v in extra.values()]
+            else:
+                position, velocity, mass = x[0:3], x[3:6], x[6]
+            msg.position.x, msg.position.y, msg.position.z = (float(v) for v in position)
+            msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(v) for v in velocity)
+            msg.mass = float(mass)
             self.state_pub.publish(msg)
 
         def run(self) -> dict:
@@ -190,13 +202,17 @@ def main(args: list[str] | None = None) -> int:
                     max_q, max_accel = max(max_q, q_pa), max(max_accel, accel_g)
                 cycles += 1
                 t = cycles * p["cycle_s"]      # no drift from summing steps: cycle k is at exactly k * cycle_s
-                burnt_out = burnt_out or x[6] <= self.scenario.burnout_mass_kg
+                if self.scenario.burnout_mass_kg is not None:
+                    burnt_out = burnt_out or x[6] <= self.scenario.burnout_mass_kg
                 end = self.scenario.end_reason(t, x, burnt_out)
                 if t >= next_report:
-                    alt_km = (np.linalg.norm(x[0:3]) - self.scenario_radius) / 1e3
-                    log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
-                             f"m={x[6]:8.1f} kg")
-                    next_report = t + 10.0
+                    if hasattr(self.scenario, "progress"):
+                        log.info(self.scenario.progress(t, x))
+                    else:
+                        alt_km = (np.linalg.norm(x[0:3]) - self.scenario_radius) / 1e3
+                        log.info(f"t={t:7.1f} s  alt={alt_km:8.2f} km  |v|={np.linalg.norm(x[3:6]):8.1f} m/s  "
+                                 f"m={x[6]:8.1f} kg")
+                    next_report = t + getattr(self.scenario, "report_every_s", 10.0)
             if t > self._last_published_t:   # the final state (after a scheduled cutoff or the last cycle)
                 sequence += 1
                 self.publish_state(t, x, sequence)

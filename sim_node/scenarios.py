@@ -1,6 +1,6 @@
 """Truth models the simulator integrates.
 
-Each scenario owns its state vector x = (r[3] m, v[3] m/s, m kg), its
+Each scenario owns its state vector (x = (r[3] m, v[3] m/s, m kg) for the launch ones), its
 right-hand side, how a GuidanceCommand becomes its control, its end
 conditions, what it monitors between steps (q, sensed acceleration) and its
 summary. Guidance never imports these: it sees only the VehicleState
@@ -183,6 +183,125 @@ class _ScaledDensity:
         return self.base.speed_of_sound(h)
 
 
+PENDULUM_STATE_KEYS = ("x[m]", "v[m/s]", "theta[rad]", "omega[rad/s]")
+PENDULUM_FORCE_KEY = "cart_force[N]"
+
+
+@dataclass
+class YanPendulum:
+    """Yan (2006) Sec. 2.4 inverted pendulum on a cart, Eqs. 2.93–2.96, written here (the truth owns it).
+
+    State x = (x m, v m/s, theta rad, omega rad/s), theta = 0 upright; a uniform rod of full length L
+    pivoted at its lower end; M = m = 0.5 kg, b = 0.1 N s/m, L = 0.6 m, g = 9.8 m/s² (Yan's value).
+    Control = (U N, a_v m/s², a_omega rad/s²): the commanded ``cart_force[N]`` clipped to ±3 N and the
+    process-noise accelerations of Eq. 2.100 (read as variances 0.1 (m/s²)² and 0.01 (rad/s²)², drawn once
+    per cycle and held: docs/yan.md), zero unless ``process_noise``. Published as named extra states
+    (x[m], v[m/s], theta[rad], omega[rad/s]); the cart position/velocity also go in position.x/velocity.x,
+    mass = M + m. Ends at ``t_final_s`` (or if the pendulum falls past 90°); the summary has the settle
+    times of docs/yan.md (|theta| < 1°, |x| < 5 cm, and |x| < 1 cm, each from then on), force extremes and
+    the final state, from every integration step.
+    """
+
+    t_final_s: float = 10.0
+    process_noise: bool = False
+    noise_seed: int = 0
+    initial_angle_deg: float = 15.0
+
+    CART_MASS = 0.5
+    POLE_MASS = 0.5
+    FRICTION = 0.1
+    LENGTH = 0.6
+    GRAVITY = 9.8
+    MAX_FORCE = 3.0
+    NOISE_STD = (0.1 ** 0.5, 0.01 ** 0.5)       # Eq. 2.100: v and omega accelerations
+    PENDULUM_STILL_DEG = 1.0
+    CART_HOME_M = 0.05
+    CART_HOME_TIGHT_M = 0.01
+    burnout_mass_kg = None                      # no propellant
+    report_every_s = 1.0
+
+    def __post_init__(self):
+        self._rng = np.random.default_rng(self.noise_seed)
+        self._history: list[tuple[float, float, float, float]] = []     # (t, x, theta, force)
+        self._first_force: float | None = None
+        self._commands_without_force = 0
+
+    def initial_state(self) -> np.ndarray:
+        x0 = np.array([0.0, 0.0, np.radians(self.initial_angle_deg), 0.0])
+        self._history = [(0.0, x0[0], x0[2], 0.0)]
+        return x0
+
+    def derivative(self, t: float, x: np.ndarray, control: np.ndarray) -> np.ndarray:
+        _, v, theta, omega = x
+        force, noise_v, noise_omega = control
+        s, c_th = np.sin(theta), np.cos(theta)
+        c = self.CART_MASS + self.POLE_MASS - 0.75 * self.POLE_MASS * c_th * c_th
+        vdot = (force - self.FRICTION * v - 0.5 * self.POLE_MASS * self.LENGTH * omega * omega * s
+                + 0.75 * self.POLE_MASS * self.GRAVITY * c_th * s) / c
+        omegadot = 1.5 / self.LENGTH * (c_th * vdot + self.GRAVITY * s)
+        return np.array([v, vdot + noise_v, omega, omegadot + noise_omega])
+
+    def control_from_command(self, command) -> np.ndarray:
+        controls = dict(zip(command.control_names, command.control_values))
+        if PENDULUM_FORCE_KEY in controls:
+            force = float(np.clip(controls[PENDULUM_FORCE_KEY], -self.MAX_FORCE, self.MAX_FORCE))
+        else:
+            force = 0.0
+            self._commands_without_force += 1
+        if self._first_force is None:
+            self._first_force = force
+        noise = self._rng.normal(0.0, self.NOISE_STD) if self.process_noise else np.zeros(2)
+        return np.array([force, *noise])
+
+    def monitor(self, t: float, x: np.ndarray, control: np.ndarray) -> tuple[float, float]:
+        self._history.append((float(t), float(x[0]), float(x[2]), float(control[0])))
+        return 0.0, 0.0
+
+    def end_reason(self, t: float, x: np.ndarray, burnt_out: bool) -> str | None:
+        if t >= self.t_final_s - 1e-9:
+            return "time limit"
+        if abs(x[2]) > np.pi / 2:
+            return "pendulum fell"
+        return None
+
+    def vehicle_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, dict[str, float]]:
+        """(position, velocity, mass, extra states) of the VehicleState message."""
+        return (np.array([x[0], 0.0, 0.0]), np.array([x[1], 0.0, 0.0]), self.CART_MASS + self.POLE_MASS,
+                {k: float(v) for k, v in zip(PENDULUM_STATE_KEYS, x)})
+
+    def progress(self, t: float, x: np.ndarray) -> str:
+        return f"t={t:6.2f} s  x={x[0]:+.4f} m  theta={np.degrees(x[2]):+7.3f} deg"
+
+    def summary(self, t: float, x: np.ndarray) -> dict:
+        h = np.array(self._history)
+        times, cart, theta, force = h[:, 0], h[:, 1], h[:, 2], h[:, 3]
+
+        def settle(values, threshold):
+            outside = np.flatnonzero(np.abs(values) >= threshold)
+            if outside.size == 0:
+                return 0.0
+            if outside[-1] == values.size - 1:
+                return None                     # never settled
+            return float(times[outside[-1] + 1])
+
+        late = (lambda values, t0: float(np.max(np.abs(values[times >= t0]))) if np.any(times >= t0) else None)
+        return {"final_time_s": t, "initial_force_N": self._first_force,
+                "pendulum_settle_s": settle(np.degrees(theta), self.PENDULUM_STILL_DEG),
+                "cart_settle_s": settle(cart, self.CART_HOME_M),
+                "cart_settle_1cm_s": settle(cart, self.CART_HOME_TIGHT_M),
+                "max_abs_force_N": float(np.max(np.abs(force))), "min_force_N": float(force.min()),
+                "max_force_N": float(force.max()),
+                "max_abs_theta_after_3s_deg": late(np.degrees(theta), 3.0),
+                "max_abs_x_after_6s_m": late(cart, 6.0),
+                "min_theta_deg": float(np.degrees(theta.min())), "min_x_m": float(cart.min()),
+                "final_state": [float(v) for v in x],
+                "final_state_names": list(PENDULUM_STATE_KEYS),
+                "process_noise": self.process_noise, "noise_seed": self.noise_seed,
+                "commands_without_force": self._commands_without_force,
+                "thresholds": {"pendulum_still_deg": self.PENDULUM_STILL_DEG, "cart_home_m": self.CART_HOME_M,
+                               "cart_home_tight_m": self.CART_HOME_TIGHT_M}}
+
+
 def rk4_step(f, t: float, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     k1 = f(t, x, u)
     k2 = f(t + h / 2, x + h / 2 * k1, u)
@@ -191,4 +310,5 @@ def rk4_step(f, t: float, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-SCENARIOS = {"vertical_ascent": VerticalAscent, "rea_single_stage": ReaSingleStageAscent}
+SCENARIOS = {"vertical_ascent": VerticalAscent, "rea_single_stage": ReaSingleStageAscent,
+             "yan_pendulum": YanPendulum}

@@ -9,8 +9,11 @@ uint64 plan_id
 # Status as in GuidanceCommand (OK, FALLBACK_PREVIOUS_PLAN when this attempt
 # failed and the previous plan stays in force, ...).
 uint8 status
-# Solver return status as the solver states it (e.g. IPOPT
-# "Solve_Succeeded", "Maximum_Wall_Time_Exceeded").
+# Solver return status of this attempt as the solver states it (e.g.
+# "SOLVED", "TIME_LIMIT" with IPOPT's own string kept in the engine's
+# records). After a failed attempt (status FALLBACK_PREVIOUS_PLAN) the
+# trajectory below is the plan still in force, while solver_status,
+# iterations and solve_time describe the failed attempt.
 string solver_status
 # Name of the optimal-control problem being solved.
 string problem

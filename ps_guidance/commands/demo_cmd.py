@@ -19,11 +19,16 @@ DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))
 
 def register(sub) -> None:
     demo = sub.add_parser("demo", help="closed-loop demo over DDS (sim_node + guidance_node), recorded to bags/")
-    demo.add_argument("--case", default="ours-IV", choices=["vertical-ascent", *DEMO_CASES],
+    demo.add_argument("--case", default="ours-IV", choices=["vertical-ascent", *DEMO_CASES, "yan-pendulum"],
                       help="flight case (default: %(default)s: Rea's Table 8.1 ascent, tabular aero in the truth, "
-                           "simplified in guidance); vertical-ascent = plumbing demo without optimisation")
+                           "simplified in guidance); vertical-ascent = plumbing demo without optimisation; "
+                           "yan-pendulum = Yan's inverted pendulum on a cart (receding horizon + inner loop)")
     demo.add_argument("--cycle", type=float, default=None, metavar="S",
-                      help="simulated time between states/commands (default 0.5 s vertical, 0.1 s launch)")
+                      help="simulated time between states/commands (default 0.5 s vertical, 0.1 s launch, "
+                           "0.05 s pendulum)")
+    demo.add_argument("--process-noise", action="store_true",
+                      help="yan-pendulum: Eq. 2.100 process noise in the truth (seeded by --seed)")
+    demo.add_argument("--seed", type=int, default=0, help="yan-pendulum: process-noise seed")
     demo.add_argument("--realtime", type=float, metavar="SPEED", default=None,
                       help="run in real time at SPEED x wall clock instead of lockstep")
     demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
@@ -79,6 +84,11 @@ def run_demo(args) -> int:
     guidance_params = {"use_sim_time": True}
     if args.case == "vertical-ascent":
         sim_params.update(scenario="vertical_ascent", cycle_s=args.cycle or 0.5)
+    elif args.case == "yan-pendulum":
+        cycle = args.cycle or 0.05
+        sim_params.update(scenario="yan_pendulum", cycle_s=cycle, step_s=min(0.002, cycle), t_final_s=10.0,
+                          command_timeout_s=30.0, process_noise=bool(args.process_noise), noise_seed=args.seed)
+        guidance_params.update(law="pendulum", lockstep=args.realtime is None, stale_after_s=30.0)
     else:
         from ps_guidance.flight.cases import case_named
 
@@ -124,10 +134,14 @@ def run_demo(args) -> int:
     summary["bag_complete"] = bag_is_complete(bag)
     if args.json:
         print(json.dumps(summary))
+    elif args.case == "yan-pendulum":
+        print_pendulum_summary(summary)
     else:
         print_summary(summary)
     ok = summary.get("end") in ("apogee", "guidance cutoff", "time limit") and summary["bag_complete"]
-    if args.case != "vertical-ascent":
+    if args.case == "yan-pendulum":
+        ok = ok and summary.get("end") == "time limit"
+    elif args.case != "vertical-ascent":
         ok = ok and summary.get("end") == "guidance cutoff"
     return 0 if ok else 1
 
@@ -142,6 +156,28 @@ def print_summary(summary: dict) -> None:
                 ("mass fraction after impulsive trim burn", "trim_mass_fraction", "{:.6f}"),
                 ("max q (every integration step), Pa", "max_q_pa", "{:.0f}"),
                 ("max sensed acceleration, g", "max_sensed_accel_g", "{:.3f}")) if key in summary],
+            ("states published", summary.get("states_published")),
+            ("command timeouts", summary.get("command_timeouts")),
+            ("command status counts", summary.get("status_counts")),
+            ("wall time, s", f"{summary.get('demo_wall_time_s', 0):.1f}"),
+            ("bag", summary.get("bag"))]
+    width = max(len(r[0]) for r in rows)
+    print("\n".join(f"  {name:<{width}}  {value}" for name, value in rows))
+
+
+def print_pendulum_summary(summary: dict) -> None:
+    fmt = (lambda v, f="{:.3f}": "never" if v is None else f.format(v))
+    th = summary.get("thresholds", {})
+    rows = [("end of run", summary.get("end")), ("final time, s", fmt(summary.get("final_time_s"), "{:.2f}")),
+            ("initial force, N", fmt(summary.get("initial_force_N"))),
+            ("max |force|, N", fmt(summary.get("max_abs_force_N"))),
+            (f"pendulum settle (|theta| < {th.get('pendulum_still_deg')} deg), s",
+             fmt(summary.get("pendulum_settle_s"), "{:.2f}")),
+            (f"cart settle (|x| < {th.get('cart_home_m')} m), s", fmt(summary.get("cart_settle_s"), "{:.2f}")),
+            (f"cart settle (|x| < {th.get('cart_home_tight_m')} m), s",
+             fmt(summary.get("cart_settle_1cm_s"), "{:.2f}")),
+            ("final state x, v, theta, omega", ", ".join(f"{v:+.2e}" for v in summary.get("final_state", []))),
+            ("process noise", summary.get("process_noise")),
             ("states published", summary.get("states_published")),
             ("command timeouts", summary.get("command_timeouts")),
             ("command status counts", summary.get("status_counts")),

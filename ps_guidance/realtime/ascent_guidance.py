@@ -72,6 +72,9 @@ class AscentGuidanceConfig:
     coast_attitude_weight : w of ∫ w (1 − T/T_max) |X_body − V/|V||² dt [m_o per s]: in a coast (T = 0)
         the whole attitude is a flat direction (the engine slews between burnout and ignition attitudes
         anyway); this makes it a prograde hold and the Hessian regular there; 0 disables it.
+    warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance, ``WarmStartOptions.real_time()``
+        (early exit: tol 1e-6, acceptable_tol 1e-4, acceptable_iter 1) with this initial barrier, warm-start
+        push/frac and extra IPOPT options ((name, value) pairs, e.g. ``(("acceptable_tol", 1e-3),)``).
     """
 
     near_duration: float | None = 20.0
@@ -86,6 +89,9 @@ class AscentGuidanceConfig:
     tf_rate_limit: float | None = 0.5
     fix_roll: bool = False
     coast_attitude_weight: float = 0.0
+    warm_mu_init: float = 1e-7
+    warm_push: float = 1e-9
+    warm_ipopt: tuple = ()
 
 
 REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_limit=None)
@@ -223,7 +229,10 @@ class AscentGuidanceProblem(GuidanceProblem):
         self.q_max = mission.limits.max_dynamic_pressure
         transcribed = transcribe(self.problem, self.mesh, TranscriptionOptions())
         apply_extras(transcribed, NlpExtras(monotone_decreasing=tuple((n, "m") for n in self.phase_names)))
-        self.solver = Solver(transcribed, solver_options, warm_options or WarmStartOptions.real_time())
+        if warm_options is None:
+            warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
+                                            ipopt=dict(config.warm_ipopt))
+        self.solver = Solver(transcribed, solver_options, warm_options)
         self._preflight = preflight
         self._liftoff = launch_initial_state(mission.launch_site, vehicle.planet)
         # numpy guidance model for delay compensation and cutoff prediction (same physics as the NLP:
@@ -317,6 +326,48 @@ class AscentGuidanceProblem(GuidanceProblem):
             thrust = 0.0
         return truth_dynamics(t, x, np.concatenate([[thrust], quaternion]), self.mission.vehicle,
                               self._atmosphere, self._aero)
+
+    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
+        """q of the guidance model (exact US 1976, co-rotating atmosphere, no wind) [Pa]."""
+        planet = self.mission.vehicle.planet
+        omega = planet.rotation_rate
+        v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0])
+        altitude = float(np.linalg.norm(x[:3])) - planet.radius
+        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel)
+
+    def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
+        """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from
+        ``x0`` with the fallback plan's commands, keeps q ≤ the planner's limit over ``horizon_s`` (or, if q
+        is already above it, does not let it grow). About 2 ms outside the q bucket (one prediction),
+        ~15 ms inside it."""
+        limit = max(self.q_max * self.config.q_limit_fraction, self.dynamic_pressure(t0, x0))
+        steps = max(1, int(math.ceil(horizon_s / step_s)))
+        h = horizon_s / steps
+
+        def worst_q(scale: float) -> float:
+            def f(tt, xx):
+                c = command_at(tt)
+                return self.derivative(tt, xx, scale * c.thrust, c.attitude)
+            x, t, worst = np.array(x0, dtype=float), t0, 0.0
+            for _ in range(steps):
+                k1 = f(t, x); k2 = f(t + 0.5 * h, x + 0.5 * h * k1); k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
+                k4 = f(t + h, x + h * k3)
+                x, t = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
+                worst = max(worst, self.dynamic_pressure(t, x))
+            return worst
+
+        q_full = worst_q(1.0)
+        if q_full <= limit:
+            return 1.0, f"q {q_full:.0f} Pa predicted: full thrust"
+        lo, hi = 0.0, 1.0
+        for _ in range(6):
+            mid = 0.5 * (lo + hi)
+            if worst_q(mid) <= limit:
+                lo = mid
+            else:
+                hi = mid
+        return lo, (f"thrust throttled to {100 * lo:.1f} % to keep q <= {limit:.0f} Pa over {horizon_s:.1f} s "
+                    f"(full thrust: {q_full:.0f} Pa)")
 
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """|V| − V_f: cut off when the insertion speed is reached (the burnout speed is the condition the

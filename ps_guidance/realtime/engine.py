@@ -62,6 +62,11 @@ class EngineConfig:
     shift_warm_start : shift the previous solution onto the new horizon (else reuse its raw vectors).
     prediction_step_s : RK4 step of the delay and cutoff predictions.
     cold_max_iter : iteration cap of the pre-flight solve.
+    fallback_throttle : when a re-solve misses its deadline (or fails) and the previous plan is flown,
+        ask the adapter for a thrust scale that keeps the path limit (q) over the next
+        ``fallback_horizon_s`` from the current state (``GuidanceProblem.fallback_thrust_scale``): a stale
+        plan inside the q bucket otherwise overshoots q by the model mismatch it could not correct. The
+        status stays FALLBACK_PREVIOUS_PLAN and the reason says which scale was applied.
     """
 
     latency_s: float = 0.0
@@ -76,6 +81,8 @@ class EngineConfig:
     shift_warm_start: bool = True
     prediction_step_s: float = 0.05
     cold_max_iter: int = 3000
+    fallback_throttle: bool = True
+    fallback_horizon_s: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -147,7 +154,7 @@ class GuidanceEngine:
             plan = self._active[0]
             reason = state.invalid_reason()
             if reason is not None:
-                return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None)
+                return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
             t_start = state.time + self.config.latency_s
             adapter = self.problem
             if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
@@ -232,12 +239,24 @@ class GuidanceEngine:
                                 coast_threshold=self.config.coast_threshold, status=status, reason=reason,
                                 cutoff_time=cutoff)
 
-    def _fallback(self, state, why: str, started: float, budget, solution) -> PlanSnapshot:
+    def _fallback(self, state, why: str, started: float, budget, solution, *, valid: bool = True) -> PlanSnapshot:
         plan, previous = self._active
-        covers = plan.t_end >= state.time + self.config.latency_s
+        t_start = state.time + self.config.latency_s
+        covers = plan.t_end >= t_start
         status = CommandStatus.FALLBACK_PREVIOUS_PLAN if covers else CommandStatus.SOLVER_FAILED
-        flown = plan.with_status(status, f"{why}: flying plan {plan.snapshot.plan_id}"
-                                 + ("" if covers else " past its end"))
+        reason = f"{why}: flying plan {plan.snapshot.plan_id}" + ("" if covers else " past its end")
+        flown = plan.with_status(status, reason)
+        if valid and self.config.fallback_throttle:
+            predicted = self._predict(state, t_start)          # under the commands being flown
+            base = plan.with_throttle(None)
+            limit = self.problem.fallback_thrust_scale(t_start, self.problem.state_vector(predicted), base.command,
+                                                       self.config.fallback_horizon_s)
+            if limit is not None:
+                scale, note = limit
+                if scale < 1.0:
+                    flown = flown.with_throttle(scale, t_start).with_status(status, f"{reason}; {note}")
+                else:
+                    flown = flown.with_throttle(None)
         self._active = (flown, previous)
         self._record(state.time, status, solution, started, budget, solved=solution is not None)
         snap = plan.snapshot

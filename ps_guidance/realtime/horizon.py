@@ -130,5 +130,11 @@ class GuidanceProblem:
         """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""
         raise NotImplementedError
 
+    def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at: Callable, horizon_s: float):
+        """(scale, note) for a fallback plan flown from state ``x0`` at ``t0`` with commands ``command_at``:
+        the thrust scale in [0, 1] that keeps the path limits over ``horizon_s``; None when the problem has
+        no such limit (the plan is flown as it is)."""
+        return None
+
 
 __all__ = ["GuidanceProblem", "shifted_guess"]

@@ -14,6 +14,8 @@ Commands between nodes:
   status COAST, and the attitude slews smoothly from the burnout attitude to the next ignition attitude
   (or holds it when the plan ends in the coast).
 * cutoff: at and after ``cutoff_time`` thrust is zero, status CUTOFF, attitude held.
+* throttle: a fallback plan may carry ``throttle = (scale, t_from)``: from ``t_from`` on the thrust is
+  scaled by ``scale`` (the engine's q-limiting fallback; see ``GuidanceEngine._fallback``).
 """
 from __future__ import annotations
 
@@ -106,6 +108,7 @@ class ActivePlan:
     cutoff_time: float | None = None
     status: CommandStatus = CommandStatus.OK
     reason: str = ""
+    throttle: tuple[float, float] | None = None
 
     @classmethod
     def build(cls, snapshot: PlanSnapshot, solution, node_times, node_thrust, node_quaternions, *, max_thrust: float,
@@ -138,6 +141,14 @@ class ActivePlan:
     def with_cutoff(self, cutoff_time: float | None) -> "ActivePlan":
         return replace(self, cutoff_time=cutoff_time)
 
+    def with_throttle(self, scale: float | None, t_from: float = 0.0) -> "ActivePlan":
+        """The same plan with its thrust scaled by ``scale`` from ``t_from`` on (None: unthrottled)."""
+        return replace(self, throttle=None if scale is None else (float(scale), float(t_from)))
+
+    def planned_thrust(self, t: float) -> float:
+        """The plan's own thrust at ``t`` (no coast, cutoff or throttle applied)."""
+        return self.thrust(t)
+
     def coast_at(self, t: float) -> Coast | None:
         for coast in self.coasts:
             if coast.start <= t <= coast.end:
@@ -163,6 +174,8 @@ class ActivePlan:
                            **base)
         q = self.attitude(t)
         thrust = self.thrust(t)
+        if self.throttle is not None and t >= self.throttle[1]:
+            thrust *= self.throttle[0]
         reason = self.reason
         if t > self.t_end:
             reason = (reason + "; " if reason else "") + "past the end of the plan: holding its last command"

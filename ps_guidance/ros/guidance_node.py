@@ -19,6 +19,12 @@ Thrust and attitude are mirrored on ``/guidance/thrust`` (geometry_msgs/Vector3S
 * with ``lockstep:=true`` (deterministic runs against a lockstep simulator) the answer to a state that
   triggers a re-solve is sent when that re-solve is done, so results do not depend on machine speed.
 
+``law:=pendulum`` flies Yan's inverted pendulum on a cart the same way (worker thread, lockstep answers):
+:class:`ps_guidance.realtime.receding.RecedingHorizonEngine` on the 10-s, 32-point window from a pre-flight
+plan at the nominal 15° start, re-solved every 0.5 s of mission time, and at every state the inner-loop LTV
+tracking correction (``pendulum_inner_loop``); commands carry ``cart_force[N]``, states must carry the
+extras ``x[m]``, ``v[m/s]``, ``theta[rad]``, ``omega[rad/s]``.
+
 Callbacks run on one executor thread (rclpy's multi-threaded executor was measured 100x slower here);
 solves run in the worker. All numerics are in :mod:`ps_guidance.realtime`; this file only adapts.
 """
@@ -36,7 +42,7 @@ FLIGHT_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
 
 GUIDANCE_PARAMETERS = (
     ParameterSpec("law", str, "vertical_ascent", "guidance law / engine to run",
-                  choices=("vertical_ascent", "pseudospectral")),
+                  choices=("vertical_ascent", "pseudospectral", "pendulum")),
     ParameterSpec("frame_id", str, "eci", "inertial frame id expected on states and stamped on commands"),
     ParameterSpec("command_rate_hz", float, 10.0, "rate of the steady command heartbeat", "Hz", 0.5, 1000.0),
     ParameterSpec("stale_after_s", float, 1.0, "state age (wall clock) after which commands say STALE_STATE",
@@ -46,13 +52,19 @@ GUIDANCE_PARAMETERS = (
                   "kg", 0.0),
     ParameterSpec("case", str, "ours-IV", "pseudospectral: flight case whose guidance NLP, mesh and engine "
                   "settings to use (ps-guidance fly CASE)", choices=FLIGHT_CASES),
-    ParameterSpec("guidance_period_s", float, 0.0, "pseudospectral: mission time between re-solves "
-                  "(0 = the case's cycle)", "s", 0.0, 1000.0),
-    ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral: wall-time budget per re-solve "
-                  "(0 = the case's budget)", "s", 0.0, 600.0, live=True),
-    ParameterSpec("lockstep", bool, False, "pseudospectral: answer a state that triggers a re-solve only "
-                  "after that re-solve (deterministic runs with a lockstep simulator)"),
+    ParameterSpec("guidance_period_s", float, 0.0, "pseudospectral/pendulum: mission time between re-solves "
+                  "(0 = the case's cycle; pendulum 0.5 s)", "s", 0.0, 1000.0),
+    ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral/pendulum: wall-time budget per re-solve "
+                  "(0 = the case's budget; pendulum 0.5 s)", "s", 0.0, 600.0, live=True),
+    ParameterSpec("lockstep", bool, False, "pseudospectral/pendulum: answer a state that triggers a re-solve "
+                  "only after that re-solve (deterministic runs with a lockstep simulator)"),
+    ParameterSpec("pendulum_points", int, 32, "pendulum: LGL points of the receding window", "", 8, 128),
+    ParameterSpec("pendulum_horizon_s", float, 10.0, "pendulum: receding window length", "s", 1.0, 100.0),
+    ParameterSpec("pendulum_inner_loop", bool, True, "pendulum: LTV tracking QP of the outer plan at every "
+                  "state (Yan's inner loop, Eq. 2.85 bound on the total force)"),
 )
+
+PENDULUM_NOMINAL_ANGLE_DEG = 15.0     # Yan Eq. 2.98: the guidance's pre-flight knowledge of the start
 
 
 class EngineLaw:
@@ -68,6 +80,69 @@ class EngineLaw:
         cutoff = getattr(plan, "cutoff_time", None) if plan is not None else None
         return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age,
                        cutoff_time=float("nan") if cutoff is None else float(cutoff))
+
+
+class PendulumLaw(EngineLaw):
+    """Yan's pendulum guidance as a law: the outer receding-horizon plan (``engine.command_at``) plus, if
+    ``inner`` (an :class:`~ps_guidance.realtime.ltv_tracking.LtvTrackingQP`), the inner-loop correction
+    δU at the state from the LTV tracking QP over the rest of the flown window, total force clipped to the
+    bounds (Eq. 2.85) -- the inner step of :mod:`ps_guidance.yan.pendulum_flight` without delay, once per
+    state. A failed QP, or less than 1 s of window left, flies the outer force alone (no ROS)."""
+
+    def __init__(self, engine, inner=None):
+        super().__init__(engine)
+        self.inner = inner
+        self.inner_solves = self.inner_failures = 0
+
+    def command(self, state):
+        command = super().command(state)
+        adapter = self.engine.problem
+        plan = self.engine.flown_plan(state.time)
+        if self.inner is None or plan is None:
+            return command
+        import numpy as np
+
+        t = float(state.time)
+        t_end = plan.t_end
+        if t_end - t < 1.0:
+            return command
+        x = adapter.vector_from_measurement(state)
+        node_t = self.inner.node_times(t, t_end)
+        values = plan.solution.phases[0].interpolate(node_t - plan.time_offset)
+        x_ref = np.column_stack([values[n] for n in adapter.state_names])
+        u_ref = np.clip(np.column_stack([values[n] for n in adapter.control_names]),
+                        adapter.control_lower, adapter.control_upper)
+        result = self.inner.solve(t, t_end, x_ref, u_ref, x - x_ref[0])
+        self.inner_solves += 1
+        if not result.success:
+            self.inner_failures += 1
+            return command
+        outer = np.array([command.controls[k] for k in adapter.keyed_control_names()])
+        total = np.clip(outer + result.delta_control_at(t), adapter.control_lower, adapter.control_upper)
+        return replace(command, controls={k: float(v) for k, v in zip(adapter.keyed_control_names(), total)})
+
+
+def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool):
+    """Receding-horizon engine, law and nominal start state of Yan's pendulum (Q = I, R = 1)."""
+    import math
+
+    import numpy as np
+
+    from ps_guidance.problems.yan import pendulum
+    from ps_guidance.realtime.pendulum_guidance import PendulumGuidanceProblem
+    from ps_guidance.realtime.receding import RecedingConfig, RecedingHorizonEngine
+
+    adapter = PendulumGuidanceProblem(points, horizon_s)
+    engine = RecedingHorizonEngine(adapter, RecedingConfig())
+    inner = None
+    if inner_loop:
+        from ps_guidance.realtime.ltv_tracking import LtvTrackingQP
+
+        q = np.diag(pendulum.Q_DIAGONAL)            # inner weights: the outer Q and R, as offline
+        inner = LtvTrackingQP(pendulum.casadi_dynamics(), points, q, [[pendulum.R_WEIGHT]], 10.0 * np.eye(4),
+                              [-pendulum.MAX_FORCE], [pendulum.MAX_FORCE], solver="daqp")
+    nominal = adapter.measurement(0.0, np.array([0.0, 0.0, math.radians(PENDULUM_NOMINAL_ANGLE_DEG), 0.0]))
+    return engine, PendulumLaw(engine, inner), nominal
 
 
 def build_pseudospectral_engine(case_name: str):
@@ -123,6 +198,18 @@ def main(args: list[str] | None = None) -> int:
                 self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
                                        f"{snapshot.solve_time:.2f} s, objective {snapshot.objective:.6f}")
                 law = EngineLaw(self.engine)
+                self.next_replan = self.period
+            elif self.params["law"] == "pendulum":
+                self.engine, law, nominal = build_pendulum_law(self.params["pendulum_points"],
+                                                               self.params["pendulum_horizon_s"],
+                                                               self.params["pendulum_inner_loop"])
+                self.period = self.params["guidance_period_s"] or 0.5
+                self.budget = self.params["solve_budget_s"] or 0.5
+                self.get_logger().info(f"pre-flight solve for Yan's pendulum ({self.params['pendulum_points']} "
+                                       f"points, {self.params['pendulum_horizon_s']} s window) ...")
+                snapshot = self.engine.initialize(nominal)
+                self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
+                                       f"{snapshot.solve_time:.3f} s, objective {snapshot.objective:.6f}")
                 self.next_replan = self.period
             else:
                 law = VerticalAscentLaw(self.params["max_thrust_n"], self.params["dry_mass_kg"])
@@ -185,16 +272,23 @@ def main(args: list[str] | None = None) -> int:
 
         def publish_plan(self, snapshot, note: str = ""):
             stamp = self.get_clock().now().to_msg()
-            self.plan_pub.publish(plan_to_msg(snapshot, stamp, self.params["frame_id"]))
             record = self.engine.records[-1] if self.engine.records else None
+            plan_msg = plan_to_msg(snapshot, stamp, self.params["frame_id"])
+            if record is not None and getattr(record, "solved", False) and snapshot.status not in (CommandStatus.OK,
+                                                                                CommandStatus.INFEASIBLE_RELAXED):
+                # the trajectory is the plan still in force; the statistics are those of the failed attempt
+                plan_msg.solver_status = record.solver_status
+                plan_msg.iterations = int(record.iterations)
+                plan_msg.solve_time = float(record.solve_time_s)
+            self.plan_pub.publish(plan_msg)
             array = DiagnosticArray()
             array.header.stamp = stamp
             status = DiagnosticStatus(name="guidance_node: pseudospectral engine", hardware_id="ps_guidance")
             ok = snapshot.status in (CommandStatus.OK, CommandStatus.INFEASIBLE_RELAXED)
             status.level = DiagnosticStatus.OK if ok else DiagnosticStatus.WARN
             status.message = f"{snapshot.status.name} {note}".strip()
-            values = {"plan_id": snapshot.plan_id, "solver_status": snapshot.solver_status,
-                      "iterations": snapshot.iterations, "solve_time_s": f"{snapshot.solve_time:.4f}",
+            values = {"plan_id": snapshot.plan_id, "solver_status": plan_msg.solver_status,
+                      "iterations": plan_msg.iterations, "solve_time_s": f"{plan_msg.solve_time:.4f}",
                       "objective": f"{snapshot.objective:.8g}", "replans": self.replans,
                       "deadline_misses": self.deadline_misses,
                       "rejected_states": sum(self.session.rejected.values()) if hasattr(self, "session") else 0}
@@ -255,7 +349,7 @@ def main(args: list[str] | None = None) -> int:
                     snapshot = None
                 self.replans += 1
                 record = self.engine.records[-1] if self.engine.records else None
-                if record is not None and record.deadline_missed:
+                if record is not None and getattr(record, "deadline_missed", False):
                     self.deadline_misses += 1
                 if snapshot is not None:
                     self.publish_plan(snapshot, f"after state {state.sequence}")

@@ -76,6 +76,21 @@ def declare(node, schema: Sequence[ParameterSpec]) -> dict[str, Any]:
     return validate(schema, values)
 
 
+def yaml_defaults(node_name: str, schema: Sequence[ParameterSpec]) -> str:
+    """A ROS 2 parameter file (``--ros-args --params-file FILE``) with every default and its description."""
+    import json
+
+    lines = [f"# Parameters of {node_name}, generated from its schema (scripts/update_readme_params.py).",
+             f"# Use: {node_name} --ros-args --params-file THIS_FILE", f"{node_name}:", "  ros__parameters:"]
+    for spec in schema:
+        unit = f" [{spec.unit}]" if spec.unit else ""
+        allowed = (f" (one of {', '.join(map(str, spec.choices))})" if spec.choices else "")
+        lines.append(f"    # {spec.description}{unit}{allowed}")
+        value = json.dumps(spec.default) if not isinstance(spec.default, bool) else str(spec.default).lower()
+        lines.append(f"    {spec.name}: {value}")
+    return "\n".join(lines) + "\n"
+
+
 def markdown_table(schema: Sequence[ParameterSpec]) -> str:
     rows = ["| name | type | default | unit | allowed | live | description |",
             "|---|---|---|---|---|---|---|"]
