@@ -216,7 +216,7 @@ def main(args: list[str] | None = None) -> int:
             if t > self._last_published_t:   # the final state (after a scheduled cutoff or the last cycle)
                 sequence += 1
                 self.publish_state(t, x, sequence)
-            summary = {"scenario": p["scenario"], "mode": p["mode"], "end": end or "shutdown",
+            summary = {"scenario": p["scenario"], "truth_aero": p["truth_aero"], "mode": p["mode"], "end": end or "shutdown",
                        "states_published": sequence, "command_timeouts": timeouts,
                        "status_counts": {str(k): v for k, v in sorted(statuses.items())},
                        "wall_time_s": time.monotonic() - wall_start, "max_q_pa": max_q,

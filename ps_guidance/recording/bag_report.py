@@ -75,11 +75,13 @@ def load_flight(bag: str | Path) -> FlightRecord:
 
 
 def air_data(record: FlightRecord) -> tuple[np.ndarray, np.ndarray]:
-    """(q Pa, sensed acceleration g) at each recorded state, with the simulator's physics (launch scenarios)."""
-    from ps_guidance.models import (EARTH_REA, STANDARD_GRAVITY, SimplifiedAerodynamics, UsStandardAtmosphere1976,
-                                    flight_quantities)
+    """(q Pa, sensed acceleration g) at each recorded state, with the simulator's physics (launch scenarios):
+    US 1976 atmosphere (nominal density) and the truth aerodynamics named in the run summary."""
+    from ps_guidance.models import (EARTH_REA, STANDARD_GRAVITY, SimplifiedAerodynamics, TabularAerodynamics,
+                                    UsStandardAtmosphere1976, flight_quantities)
 
-    atmosphere, aero = UsStandardAtmosphere1976(), SimplifiedAerodynamics()
+    atmosphere = UsStandardAtmosphere1976()
+    aero = TabularAerodynamics() if record.summary.get("truth_aero") == "tabular" else SimplifiedAerodynamics()
     q = np.zeros(len(record.state_time))
     accel = np.zeros(len(record.state_time))
     thrust_at = np.interp(record.state_time, record.command_time, record.thrust) if len(record.thrust) else q
