@@ -72,8 +72,11 @@ REA_ENGINE_OPEN_LOOP = EngineConfig(latency_s=0.0, thrust_mode="spline", attitud
 REA_ENGINE_CLOSED_LOOP = replace(REA_ENGINE_OPEN_LOOP, max_iter=10, accept_capped_iterate=True, terminal_time_s=50.0)
 
 OURS_LATENCY_S = 0.2          # s: compute latency allowed per cycle (= the re-solve wall budget)
-OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=20, far_segments=1,
-                                     q_limit_fraction=0.99)
+OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=16, far_segments=1,
+                                     q_limit_fraction=0.99, fix_roll=True, coast_attitude_weight=1e-5,
+                                     warm_mu_init=1e-5, warm_push=1e-6)
+"""Our guidance NLP (docs/realtime.md, "Re-solve speed"): 8 + 16 LGL points, roll pinned, prograde hold
+in coasts, warm IPOPT with mu_init 1e-5 / push 1e-6 and the real-time early exit, 1 % q margin."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3)
 

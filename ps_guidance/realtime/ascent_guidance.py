@@ -75,6 +75,12 @@ class AscentGuidanceConfig:
     warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance, ``WarmStartOptions.real_time()``
         (early exit: tol 1e-6, acceptable_tol 1e-4, acceptable_iter 1) with this initial barrier, warm-start
         push/frac and extra IPOPT options ((name, value) pairs, e.g. ``(("acceptable_tol", 1e-3),)``).
+    preflight_tf_min : seed the pre-flight plan in the long-coast basin: after Rea's bootstrap (short-coast
+        optimum, t_f ≈ 960 s) re-solve the thesis problem with t_f ≥ this bound, continued from it. The
+        problem has several local optima (docs/rea_problems.md); with t_f ≥ 1300 s the solve ends at an
+        interior t_f ≈ 1445 s (tabular) with 2.3 % more final mass, and the closed loop then stays in that
+        basin (``tf_rate_limit``); the pre-flight guidance solve keeps the same bound (re-solves do not).
+        None: Rea's short-coast seed.
     """
 
     near_duration: float | None = 20.0
@@ -92,6 +98,7 @@ class AscentGuidanceConfig:
     warm_mu_init: float = 1e-7
     warm_push: float = 1e-9
     warm_ipopt: tuple = ()
+    preflight_tf_min: float | None = None
 
 
 REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_limit=None)
@@ -200,6 +207,18 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
     return problem
 
 
+def long_coast_seed(short: Solution, aero: str, tf_min: float, points: int = 20, segments: int = 1) -> Solution:
+    """Rea's thesis problem re-solved with t_f ≥ ``tf_min``, continued from the short-coast ``short``
+    (primal only); ``short`` itself when that solve fails."""
+    from ps_guidance.problems.rea import ascent_single_stage
+    from ps_guidance.problems.rea._nlp import build_solver
+    from ps_guidance.problems.rea.guess import make_mesh, primal_guess
+    problem = ascent_single_stage.setup(aero=aero, tf_min=tf_min)
+    mesh = make_mesh(problem, points, segments)
+    solution = build_solver(problem, mesh, TranscriptionOptions()).solve(primal_guess(short, mesh), max_iter=1500)
+    return solution if solution.success else short
+
+
 def guidance_mesh(problem: Problem, config: AscentGuidanceConfig) -> Mesh:
     if config.near_duration is None:
         return Mesh.of(ascent=PhaseMesh.uniform(config.far_points, config.far_segments))
@@ -262,6 +281,8 @@ class AscentGuidanceProblem(GuidanceProblem):
             from ps_guidance.problems.rea import ascent_single_stage
             from ps_guidance.problems.rea.guess import cold_start
             self._preflight = cold_start(ascent_single_stage, 20, setup_kwargs={"aero": self.config.aero}).solution
+            if self.config.preflight_tf_min is not None:
+                self._preflight = long_coast_seed(self._preflight, self.config.aero, self.config.preflight_tf_min)
         reference = self._preflight
         tf = reference.phases[-1].tf
         times = self._phase_times(0.0, tf)
@@ -289,6 +310,8 @@ class AscentGuidanceProblem(GuidanceProblem):
         times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
         solver.fix_initial_state(first_phase, states)
         tf_bounds = (times[self.phase_names[-1]][0] + 0.05, self.config.tf_max)
+        if first and self.config.preflight_tf_min is not None:
+            tf_bounds = (max(tf_bounds[0], self.config.preflight_tf_min), tf_bounds[1])
         if previous is not None and not first and self.config.tf_rate_limit is not None:
             elapsed = max(t0 - float(previous.phases[0].t0), 0.0)
             window = self.config.tf_rate_limit * elapsed
@@ -337,14 +360,17 @@ class AscentGuidanceProblem(GuidanceProblem):
 
     def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
         """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from
-        ``x0`` with the fallback plan's commands, keeps q ≤ the planner's limit over ``horizon_s`` (or, if q
-        is already above it, does not let it grow). About 2 ms outside the q bucket (one prediction),
-        ~15 ms inside it."""
-        limit = max(self.q_max * self.config.q_limit_fraction, self.dynamic_pressure(t0, x0))
+        ``x0`` at ``t0`` with the fallback plan's commands, keeps q ≤ the planner's limit over ``horizon_s``;
+        when q is already above the limit, q must not grow and must shed half the excess by the end of the
+        horizon (0 when even zero thrust cannot). About 2 ms outside the q bucket (one prediction), ~15 ms
+        inside it."""
+        q_limit = self.q_max * self.config.q_limit_fraction
+        q0 = self.dynamic_pressure(t0, x0)
+        peak_limit, final_limit = max(q_limit, q0), q_limit + 0.5 * max(q0 - q_limit, 0.0)
         steps = max(1, int(math.ceil(horizon_s / step_s)))
         h = horizon_s / steps
 
-        def worst_q(scale: float) -> float:
+        def within(scale: float) -> tuple[bool, float]:
             def f(tt, xx):
                 c = command_at(tt)
                 return self.derivative(tt, xx, scale * c.thrust, c.attitude)
@@ -354,20 +380,20 @@ class AscentGuidanceProblem(GuidanceProblem):
                 k4 = f(t + h, x + h * k3)
                 x, t = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
                 worst = max(worst, self.dynamic_pressure(t, x))
-            return worst
+            return worst <= peak_limit and self.dynamic_pressure(t, x) <= final_limit, worst
 
-        q_full = worst_q(1.0)
-        if q_full <= limit:
+        ok, q_full = within(1.0)
+        if ok:
             return 1.0, f"q {q_full:.0f} Pa predicted: full thrust"
         lo, hi = 0.0, 1.0
         for _ in range(6):
             mid = 0.5 * (lo + hi)
-            if worst_q(mid) <= limit:
+            if within(mid)[0]:
                 lo = mid
             else:
                 hi = mid
-        return lo, (f"thrust throttled to {100 * lo:.1f} % to keep q <= {limit:.0f} Pa over {horizon_s:.1f} s "
-                    f"(full thrust: {q_full:.0f} Pa)")
+        return lo, (f"thrust throttled to {100 * lo:.1f} % to keep q <= {q_limit:.0f} Pa over {horizon_s:.1f} s "
+                    f"(q now {q0:.0f} Pa, {q_full:.0f} Pa predicted at full thrust)")
 
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """|V| − V_f: cut off when the insertion speed is reached (the burnout speed is the condition the
@@ -376,4 +402,4 @@ class AscentGuidanceProblem(GuidanceProblem):
 
 
 __all__ = ["AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE", "build_ascent_guidance_problem",
-           "guidance_mesh"]
+           "guidance_mesh", "long_coast_seed"]

@@ -16,10 +16,14 @@ Each ``replan``:
 2. **Horizon**: the adapter fixes the first node to the predicted state and moves the phase times
    (shrinking to insertion, or receding with a fixed length). Nothing is rebuilt.
 3. **Warm start**: the last *good* solution shifted onto the new horizon, primal and dual
-   (:func:`~.horizon.shifted_guess`), into the warm IPOPT instance (mu_init 1e-7, pushes 1e-9).
+   (:func:`~.horizon.shifted_guess`), into the warm IPOPT instance (the adapter's settings; the ascent:
+   mu_init 1e-5, pushes 1e-6, early exit).
 4. **Deadline**: IPOPT gets the wall budget left after steps 1–3 (checked every iteration). On timeout,
    failure, or an unusable state the engine keeps flying the previous plan and says so
-   (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing.
+   (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing. With a
+   valid state the fallback is made safe for the path limit: the adapter returns a thrust scale that keeps
+   q within the limit over ``fallback_horizon_s`` from the predicted state, and the previous plan is flown
+   with it (the reason says so).
 5. **Relaxation**: a solve that needed the q slack (the state already violates q) is flown and reported
    INFEASIBLE_RELAXED.
 6. **Swap**: the new :class:`~.plan.ActivePlan` is published by a single reference assignment of an
@@ -135,6 +139,12 @@ class GuidanceEngine:
             adapter.configure(state.time, states, None, first=True)
             solution = adapter.solver.solve(adapter.initial_guess(), warm=False, max_iter=self.config.cold_max_iter,
                                             costates=False)
+            if not solution.success and np.isfinite(solution.objective):
+                # a cold solve that stalls near the optimum (dispersed lift-off states: feasible to 1e-9 but
+                # the dual infeasibility stuck above tol) is finished by the real-time instance from there
+                retry = adapter.solver.solve(solution, warm=True, max_iter=self.config.cold_max_iter, costates=False)
+                if retry.success:
+                    solution = retry
             if not solution.success:
                 raise RuntimeError(f"pre-flight solve failed: {solution.summary()}")
             self._good = solution

@@ -14,7 +14,7 @@ from ps_guidance.flight import case_named, fly, report_of
 from ps_guidance.flight.cases import CASES, draw_dispersions
 from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, TabularAerodynamics, UsStandardAtmosphere1976,
                                 launch_initial_state, truth_dynamics)
-from ps_guidance.realtime.types import CommandStatus
+from ps_guidance.realtime.types import CommandStatus, MeasuredState
 
 
 @pytest.fixture(scope="module")
@@ -94,3 +94,50 @@ def test_fly_command_prints_json(monkeypatch, capsys):
                 "solve_time_median_s", "solve_time_p99_s", "deadline_misses", "status_counts"):
         assert key in record
     assert record["cycles"] == 2
+
+
+@pytest.fixture(scope="module")
+def q_bucket_flight():
+    """ours-IV flown to 60 s (inside the q bucket) with a 10 s cycle and no wall budget."""
+    case = replace(CASES["ours-IV"], cycle_s=10.0, wall_budget_s=None)
+    return fly(case, stop_time=60.0)
+
+
+def test_roll_is_pinned_in_the_guidance_plans(q_bucket_flight):
+    """fix_roll: body +Z stays in the launch plane at every node of every plan (n·Z_body = 0)."""
+    from ps_guidance.models.attitude import rotate
+    from ps_guidance.problems.rea._ascent3d import orbit_plane_axes
+
+    engine = q_bucket_flight.engine
+    assert engine.problem.config.fix_roll
+    normal = orbit_plane_axes(engine.problem.mission)[2]
+    snapshot = engine.current_plan.snapshot
+    quats = snapshot.controls[:, 1:5]
+    assert max(abs(float(normal @ rotate(q / np.linalg.norm(q), (0.0, 0.0, 1.0)))) for q in quats) < 1e-5
+
+
+def test_deadline_fallback_in_the_q_bucket_throttles_the_stale_plan(q_bucket_flight):
+    """A missed deadline inside the q bucket flies the previous plan with a q-limiting thrust scale from the
+    current state (FALLBACK_PREVIOUS_PLAN, the scale in the reason), not the stale plan at full thrust."""
+    result = q_bucket_flight
+    engine, adapter = result.engine, result.engine.problem
+    x = result.final_state.copy()
+    x[3:6] *= 1.05                                  # 5 % faster than the plan expects: q overshoots
+    state = MeasuredState(time=result.final_time, position=x[:3], velocity=x[3:6], mass=float(x[6]), sequence=99)
+    flown = engine.current_plan.snapshot.plan_id
+    snapshot = engine.replan(state, wall_budget_s=1e-9)
+    assert snapshot.status == CommandStatus.FALLBACK_PREVIOUS_PLAN and snapshot.plan_id == flown
+    plan = engine.current_plan
+    assert plan.throttle is not None and 0.0 <= plan.throttle[0] < 1.0
+    t = state.time + result.case.engine.latency_s + 0.5
+    command = engine.command_at(t)
+    assert command.status == CommandStatus.FALLBACK_PREVIOUS_PLAN and "throttled" in command.reason
+    assert command.thrust == pytest.approx(plan.throttle[0] * plan.planned_thrust(t), rel=1e-12)
+    # the scale is the largest that keeps the guidance model's q within the limit over the horizon
+    t0 = plan.throttle[1]
+    x0 = adapter.state_vector(engine._predict(state, t0))
+    again = adapter.fallback_thrust_scale(t0, x0, plan.with_throttle(None).command, engine.config.fallback_horizon_s)
+    assert again[0] == pytest.approx(plan.throttle[0], abs=1e-9)
+    # a good re-solve afterwards replaces the throttled plan
+    assert engine.replan(state, None).status in (CommandStatus.OK, CommandStatus.INFEASIBLE_RELAXED)
+    assert engine.current_plan.throttle is None
