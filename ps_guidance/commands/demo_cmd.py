@@ -156,11 +156,17 @@ def print_summary(summary: dict) -> None:
                 ("mass fraction after impulsive trim burn", "trim_mass_fraction", "{:.6f}"),
                 ("max q (every integration step), Pa", "max_q_pa", "{:.0f}"),
                 ("max sensed acceleration, g", "max_sensed_accel_g", "{:.3f}")) if key in summary],
-            ("states published", summary.get("states_published")),
-            ("command timeouts", summary.get("command_timeouts")),
-            ("command status counts", summary.get("status_counts")),
-            ("wall time, s", f"{summary.get('demo_wall_time_s', 0):.1f}"),
-            ("bag", summary.get("bag"))]
+            ]
+    _print_rows(rows, summary)
+
+
+def _print_rows(rows: list, summary: dict) -> None:
+    """Print a scenario's rows followed by the run facts every demo has, as an aligned table."""
+    rows = rows + [("states published", summary.get("states_published")),
+                   ("command timeouts", summary.get("command_timeouts")),
+                   ("command status counts", summary.get("status_counts")),
+                   ("wall time, s", f"{summary.get('demo_wall_time_s', 0):.1f}"),
+                   ("bag", summary.get("bag"))]
     width = max(len(r[0]) for r in rows)
     print("\n".join(f"  {name:<{width}}  {value}" for name, value in rows))
 
@@ -178,13 +184,8 @@ def print_pendulum_summary(summary: dict) -> None:
              fmt(summary.get("cart_settle_1cm_s"), "{:.2f}")),
             ("final state x, v, theta, omega", ", ".join(f"{v:+.2e}" for v in summary.get("final_state", []))),
             ("process noise", summary.get("process_noise")),
-            ("states published", summary.get("states_published")),
-            ("command timeouts", summary.get("command_timeouts")),
-            ("command status counts", summary.get("status_counts")),
-            ("wall time, s", f"{summary.get('demo_wall_time_s', 0):.1f}"),
-            ("bag", summary.get("bag"))]
-    width = max(len(r[0]) for r in rows)
-    print("\n".join(f"  {name:<{width}}  {value}" for name, value in rows))
+            ]
+    _print_rows(rows, summary)
 
 
 def run_bag_info(args) -> int:

@@ -29,12 +29,12 @@ from typing import Mapping
 import numpy as np
 
 from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body_to_inertial_components,
-                                flight_quantities, launch_initial_state,
-                                quaternion_norm_squared, sensed_acceleration_squared, terminal_constraint_residuals,
-                                translational_dynamics, truth_dynamics)
+                                launch_initial_state, quaternion_norm_squared, sensed_acceleration_squared,
+                                terminal_constraint_residuals, truth_dynamics)
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
-from ps_guidance.problems.rea._ascent3d import V_UNIT, aero_model, orbit_plane_axes, smooth_atmosphere
+from ps_guidance.problems.rea._ascent3d import (V_UNIT, add_roll_constraint, aero_model, ascent_flight_quantities,
+                                                ascent_rates, smooth_atmosphere)
 from ps_guidance.problems.rea._nlp import NlpExtras, apply_extras
 from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
@@ -142,29 +142,16 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
                               description="dynamic-pressure relaxation (exact L1 penalty)")
 
         def _fq(x, u):
-            return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
-                                     planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+            return ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
 
-        @phase.dynamics
-        def rocket(t, x, u, p):
-            rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T,
-                                           (u.qx, u.qy, u.qz, u.qw), planet=planet, atmosphere=atmosphere,
-                                           aerodynamics=aerodynamics, exhaust_velocity=v_exit)
-            out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
-            out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
-            out["m"] = rates.mass_rate
-            return out
+        phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
+                                                       aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
         phase.add_path_constraint("unit quaternion |q|^2 = 1",
                                   lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
                                   lower=1.0, upper=1.0)
         if config.fix_roll:
-            normal = orbit_plane_axes(mission)[2]
-            phase.add_path_constraint(
-                "roll: body Z in the launch plane",
-                lambda t, x, u, p, n=normal: sum(float(n[k]) * c for k, c in enumerate(
-                    body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0.0, 0.0, 1.0))),
-                lower=0.0, upper=0.0, scale=1.0)
+            add_roll_constraint(phase, mission)
         if relax:
             phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
                                       lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,

@@ -82,6 +82,34 @@ def liftoff_controls(mission) -> dict:
             "qw": float(q[3])}
 
 
+def ascent_flight_quantities(x, u, *, planet, atmosphere, aerodynamics):
+    """Force-model quantities (q, sensed acceleration, ...) at one node of a 3-D ascent phase: ``x``/``u``
+    are the phase's state/control namespaces (rx..vz, m / T, qx..qw)."""
+    return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
+                             planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+
+
+def ascent_rates(x, u, *, planet, atmosphere, aerodynamics, exhaust_velocity) -> dict:
+    """Named derivatives of the Ch. 6 Cartesian equations of motion, for ``phase.dynamics``."""
+    rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
+                                   planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics,
+                                   exhaust_velocity=exhaust_velocity)
+    out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
+    out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
+    out["m"] = rates.mass_rate
+    return out
+
+
+def add_roll_constraint(phase, mission) -> None:
+    """Pin the roll about the thrust axis (a flat direction of the NLP): body +Z in the launch plane."""
+    normal = orbit_plane_axes(mission)[2]
+    phase.add_path_constraint(
+        "roll: body Z in the launch plane",
+        lambda t, x, u, p, n=normal: sum(float(n[k]) * c for k, c in enumerate(
+            body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0.0, 0.0, 1.0))),
+        lower=0.0, upper=0.0, scale=1.0)
+
+
 def setup_ascent(mission, *, name: str, description: str, aero: str = "simplified", path_limits: bool = True,
                  final_time: Free, stage_time_guesses: tuple = (), fix_liftoff_controls: bool = True,
                  fix_roll: bool = False, final_mass_floor: float | None = None) -> Problem:
@@ -133,27 +161,14 @@ def setup_ascent(mission, *, name: str, description: str, aero: str = "simplifie
             phase.declare_second_order(f"r{axis}", f"v{axis}")
 
         def _fq(x, u):
-            return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
-                                     planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+            return ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
 
-        @phase.dynamics
-        def rocket(t, x, u, p):
-            rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T,
-                                           (u.qx, u.qy, u.qz, u.qw), planet=planet, atmosphere=atmosphere,
-                                           aerodynamics=aerodynamics, exhaust_velocity=v_exit)
-            out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
-            out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
-            out["m"] = rates.mass_rate
-            return out
+        phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
+                                                       aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
         phase.add_monotonic_constraint("m", "decreasing")          # Rea eq. 6.26
         if fix_roll:
-            normal = orbit_plane_axes(mission)[2]
-            phase.add_path_constraint(
-                "roll: body Z in the launch plane",
-                lambda t, x, u, p, n=normal: sum(float(n[k]) * c for k, c in enumerate(
-                    body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0.0, 0.0, 1.0))),
-                lower=0.0, upper=0.0, scale=1.0)
+            add_roll_constraint(phase, mission)
         phase.add_path_constraint("unit quaternion |q|^2 = 1",
                                   lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
                                   lower=1.0, upper=1.0)

@@ -26,9 +26,9 @@ import math
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, flight_quantities, gravity_acceleration, launch_initial_state,
+from ps_guidance.models import (STANDARD_GRAVITY, gravity_acceleration, launch_initial_state,
                                 quaternion_norm_squared, relative_velocity, sensed_acceleration_squared,
-                                terminal_constraint_residuals, translational_dynamics)
+                                terminal_constraint_residuals)
 from ps_guidance.ocp import Free, Phase, Problem
 from ps_guidance.problems.rea import _ascent3d
 from ps_guidance.problems.rea import ascent_single_stage as _single
@@ -66,28 +66,17 @@ def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_
                           description="Hamilton body→inertial quaternion (ROS order)")
 
     def _fq(x, u):
-        return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
-                                 planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+        return _ascent3d.ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere,
+                                                  aerodynamics=aerodynamics)
 
-    @phase.dynamics
-    def rocket(t, x, u, p):
-        rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
-                                       planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics,
-                                       exhaust_velocity=v_exit)
-        out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
-        out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
-        out["m"] = rates.mass_rate
-        return out
+    phase.dynamics(lambda t, x, u, p: _ascent3d.ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
+                                                             aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
     phase.add_monotonic_constraint("m", "decreasing")
     phase.add_path_constraint("unit quaternion |q|^2 = 1",
                               lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw), lower=1.0, upper=1.0)
     if fix_roll:
-        from ps_guidance.models import body_to_inertial_components
-        normal = _ascent3d.orbit_plane_axes(MISSION)[2]
-        phase.add_path_constraint("roll: body Z in the launch plane", lambda t, x, u, p: sum(
-            float(normal[k]) * c for k, c in enumerate(body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 0, 0, 1))),
-            lower=0.0, upper=0.0, scale=1.0)
+        _ascent3d.add_roll_constraint(phase, MISSION)
     if path_limits:
         phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
                                   upper=MISSION.limits.max_dynamic_pressure, units="Pa")
