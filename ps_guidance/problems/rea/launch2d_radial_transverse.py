@@ -1,4 +1,4 @@
-"""Rea (2001) Ch. 4 2-D launch (Table 4.1), radial-transverse coordinates; see :mod:.
+"""Rea (2001) Ch. 4 2-D launch (Table 4.1), radial-transverse coordinates; the model is in :mod:`ps_guidance.problems.rea._launch2d`.
 
 The D² variant (Ch. 5) is the same module transcribed with TranscriptionOptions(second_order=True)
 (registry entry ``rea_launch2d_radial_transverse_d2``).
