@@ -30,6 +30,9 @@ def register(subparsers) -> None:
     report.add_argument("--json", action="store_true", help="print one JSON object")
     report.add_argument("--d2", action="store_true", default=None, help="force the D² method")
     report.add_argument("--no-plots", action="store_true", help="skip the figures")
+    report.add_argument("--truth-aero", choices=("simplified", "tabular"), default="simplified",
+                        help="3-D ascents: aerodynamics of the truth flight (tabular = Rea's Case II mismatch; "
+                             "the plan always uses the problem's own model)")
     report.set_defaults(func=run_report)
 
 
@@ -46,7 +49,11 @@ def run_report(args) -> int:
         return 2
     result = solve_entry(entry, args.nodes, second_order=True if args.d2 else None)
     solution = result.solution
-    check = between_node_check(solution)
+    truth_aero = None
+    if args.truth_aero == "tabular":
+        from ps_guidance.models import TabularAerodynamics
+        truth_aero = TabularAerodynamics()
+    check = between_node_check(solution, truth_aero=truth_aero)
     module = entry.load()
     reference = getattr(module, "REFERENCE_VALUE", None)
     plots = [] if args.no_plots else write_figures(solution, check, Path(args.out), entry.name)
@@ -66,6 +73,7 @@ def run_report(args) -> int:
         "reference": reference,
         "reference_source": getattr(module, "REFERENCE_SOURCE", ""),
         "check": check.as_dict(),
+        "truth_aero": args.truth_aero,
         "plots": [str(p) for p in plots],
     }
     if args.json:
@@ -77,7 +85,7 @@ def run_report(args) -> int:
         print(f"  iterations {solution.iterations} (bootstrap total {result.total_iterations}), "
               f"solve {1e3 * solution.solve_time_s:.0f} ms (bootstrap total {result.total_solve_time_s:.2f} s)")
         c = report["check"]
-        print(f"  between nodes (truth, open loop): max q {c['max_dynamic_pressure_Pa']:.0f} Pa "
+        print(f"  between nodes (truth, {args.truth_aero} aero, open loop): max q {c['max_dynamic_pressure_Pa']:.0f} Pa "
               f"(nodes {c['node_max_dynamic_pressure_Pa']:.0f}, violation {c['dynamic_pressure_violation_Pa']:.0f}), "
               f"max a {c['max_sensed_acceleration_g']:.3f} g (nodes {c['node_max_sensed_acceleration_g']:.3f}, "
               f"violation {c['sensed_acceleration_violation_g']:.3f})")

@@ -60,3 +60,28 @@ def test_phantom_propellant_shows_the_shortfall():
     assert m_f < dry
     assert shortfall > 500.0
     assert ideal_delta_v() + shortfall > 9000.0      # Δv the mission needs in this model, > 8583 available
+
+
+def test_closure_reading_reaches_the_orbit():
+    """The closure reading (both engines at Isp 331 s, ascent_two_stage_k1) is feasible: the optimum keeps
+    propellant margin above the stage-2 dry mass, burns stage 1 to its dry mass before staging, and the plan
+    flown on the truth model between the nodes ends near the target orbit."""
+    from ps_guidance.problems.rea import ascent_two_stage_k1 as k1
+    from ps_guidance.problems.rea.checks import between_node_check
+
+    k1_vehicle = k1.MISSION.vehicle
+    assert k1_vehicle.exhaust_velocity == pytest.approx(331.0 * STANDARD_GRAVITY)
+    assert k1_vehicle.max_thrust == pytest.approx(VEHICLE.max_thrust)        # T/W 1.2 on m_o, unchanged
+    start = cold_start(k1, {"stage1": 10, "stage2": 10})
+    solution = start.solution
+    assert solution.success
+    stage1, stage2 = solution.phases
+    m_f = float(stage2.states["m"][-1])
+    assert m_f > VEHICLE.stages[-1].dry_mass + 100.0                          # measured 15 998 kg vs 15 794 kg
+    burnout = VEHICLE.stage_mass_bounds(0)[0]
+    assert float(stage1.states["m"][-1]) == pytest.approx(burnout, rel=1e-4)  # stage 1 burnt out at staging
+    full_thrust_burn = VEHICLE.stages[0].propellant_mass * k1_vehicle.exhaust_velocity / VEHICLE.max_thrust
+    assert full_thrust_burn <= stage1.tf < full_thrust_burn + 20.0            # throttled at q: 149.2 s vs 150.5 s
+    check = between_node_check(solution)
+    assert abs(check.terminal_errors["inclination_deg"]) < 0.2
+    assert abs(check.terminal_errors["speed_m_s"]) < 200.0

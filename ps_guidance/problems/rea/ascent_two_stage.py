@@ -12,6 +12,8 @@ values (docs/rea_problems.md).
 """
 from __future__ import annotations
 
+import dataclasses
+
 from ps_guidance.models import REA_TWO_STAGE
 from ps_guidance.ocp import Free
 from ps_guidance.problems.rea import _ascent3d
@@ -35,11 +37,21 @@ BOOTSTRAP = (BootstrapStage(points=10, setup_kwargs={"path_limits": False, "aero
              BootstrapStage(points=None, setup_kwargs={"path_limits": False, "aero": "simplified"}, max_iter=500))
 
 
+def mission_with_isp(specific_impulse: float | None):
+    """The Ch. 7 mission with both stages' engine at ``specific_impulse`` [s] (None: Table 7.4's 300 s).
+    T_max stays T/W · m_o · g0, so only the exhaust velocity changes."""
+    if specific_impulse is None:
+        return MISSION
+    engine = dataclasses.replace(MISSION.vehicle.engine, specific_impulse=float(specific_impulse))
+    return dataclasses.replace(MISSION, vehicle=dataclasses.replace(MISSION.vehicle, engine=engine))
+
+
 def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX,
-          final_mass_floor: float | None = None):
+          final_mass_floor: float | None = None, specific_impulse: float | None = None):
     """``final_mass_floor`` (kg) replaces the stage-2 dry-mass bound: the "phantom propellant" diagnostic
-    (docs/rea_problems.md, two-stage finding)."""
-    return _ascent3d.setup_ascent(MISSION, name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
+    (docs/rea_problems.md, two-stage finding). ``specific_impulse`` [s] overrides Table 7.4's 300 s for both
+    stages (the closure reading, :mod:`.ascent_two_stage_k1`)."""
+    return _ascent3d.setup_ascent(mission_with_isp(specific_impulse), name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
                                   final_time=Free(100.0, tf_max, guess=GUESS_FINAL_TIME),
                                   stage_time_guesses=(GUESS_STAGING_TIME,), final_mass_floor=final_mass_floor)
 

@@ -84,6 +84,23 @@ def _control_function(phase, names, samples: int):
     return control
 
 
+def _constant_control(value: np.ndarray):
+    def control(time):
+        return np.repeat(value[:, None], np.size(time), axis=1) if np.ndim(time) else value.copy()
+    return control
+
+
+def mission_of(solution):
+    """The :class:`~ps_guidance.models.AscentMission` a registered Rea 3-D problem was built from (vehicle,
+    limits, target), found by the solution's problem name; None for problems outside the registry."""
+    from ps_guidance.problems.rea import REA_ENTRIES
+    for entry in REA_ENTRIES:
+        module = entry.load()
+        if getattr(module, "NAME", None) == solution.problem_name and hasattr(module, "MISSION"):
+            return module.MISSION
+    return None
+
+
 def _integrate(rhs, t0, tf, y0, samples, rtol):
     t_eval = np.linspace(t0, tf, samples)
     out = solve_ivp(rhs, (t0, tf), y0, method="DOP853", rtol=rtol, atol=1e-9, t_eval=t_eval)
@@ -238,30 +255,46 @@ def _check_ascent3d(solution, samples, control_samples, rtol, truth_aero, limits
     from ps_guidance.models import REA_TARGET_400KM_28DEG, PathLimits
     from ps_guidance.problems.rea._ascent3d import exact_atmosphere
 
-    limits = limits or PathLimits()
-    target = target or REA_TARGET_400KM_28DEG
+    mission = mission_of(solution)
+    limits = limits or (mission.limits if mission is not None else PathLimits())
+    target = target or (mission.target if mission is not None else REA_TARGET_400KM_28DEG)
     if vehicle is None:
-        from ps_guidance.models import REA_SINGLE_STAGE_VEHICLE, REA_TWO_STAGE_VEHICLE
-        vehicle = REA_SINGLE_STAGE_VEHICLE if len(solution.phases) == 1 else REA_TWO_STAGE_VEHICLE
+        if mission is not None:
+            vehicle = mission.vehicle
+        else:   # a 3-D problem outside the registry: guess from the phase count
+            from ps_guidance.models import REA_SINGLE_STAGE_VEHICLE, REA_TWO_STAGE_VEHICLE
+            vehicle = REA_SINGLE_STAGE_VEHICLE if len(solution.phases) == 1 else REA_TWO_STAGE_VEHICLE
     aero = truth_aero or SimplifiedAerodynamics()
     atmosphere = exact_atmosphere()
     names_x = ["rx", "ry", "rz", "vx", "vy", "vz", "m"]
     names_u = ["T", "qx", "qy", "qz", "qw"]
     flown_parts, planned_parts = [], []
     y = None
+    held_attitude = None
     for phase in solution.phases:
-        control = _control_function(phase, names_u, control_samples)
-        y0 = np.array([phase.states[n][0] for n in names_x])
+        if "T" in phase.controls:
+            control = _control_function(phase, names_u, control_samples)
+        else:
+            # A coast phase (burn-coast-burn formulations): no controls, engine off. The attitude only
+            # matters through aerodynamics; hold the previous phase's last commanded attitude.
+            attitude = held_attitude if held_attitude is not None else np.array([0.0, 0.0, 0.0, 1.0])
+            control = _constant_control(np.concatenate([[0.0], attitude]))
+        y0 = np.array([phase.states[n][0] if n in phase.states else np.nan for n in names_x])
         if y is not None:
             y0[:6] = y[:6, -1]
+            if not np.isfinite(y0[6]):
+                y0[6] = y[6, -1]
 
         def rhs(t, s):
             return truth_dynamics(t, s, control(t), vehicle, atmosphere, aero)
         t, y = _integrate(rhs, phase.t0, phase.tf, y0, samples, rtol)
         u = control(t)
         flown_parts.append((t, _quantities_3d(t, y, u, vehicle, atmosphere, aero)))
-        yp = np.vstack([phase.states[n] for n in names_x])
-        up = np.vstack([phase.controls[n] for n in names_u])
+        held_attitude = u[1:, -1]
+        yp = np.vstack([phase.states[n] if n in phase.states else np.interp(phase.time, t, y[i])
+                        for i, n in enumerate(names_x)])
+        up = (np.vstack([phase.controls[n] for n in names_u]) if "T" in phase.controls
+              else control(phase.time))
         planned_parts.append((phase.time, _quantities_3d(phase.time, yp, up, vehicle, atmosphere, aero)))
     flown = {k: np.concatenate([p[1][k] for p in flown_parts]) for k in flown_parts[0][1]}
     flown["time"] = np.concatenate([p[0] for p in flown_parts])
