@@ -2,7 +2,7 @@
 # Use: sim_node --ros-args --params-file THIS_FILE
 sim_node:
   ros__parameters:
-    # truth model to integrate (one of vertical_ascent, rea_single_stage, yan_pendulum)
+    # truth model to integrate (one of vertical_ascent, rea_single_stage, yan_pendulum, yan_npsat1_slew, yan_magnetic)
     scenario: "vertical_ascent"
     # time mode (one of lockstep, realtime)
     mode: "lockstep"
@@ -34,5 +34,17 @@ sim_node:
     min_clock_subscribers: 0
     # yan_pendulum: Eq. 2.100 process-noise accelerations, drawn once per cycle and held
     process_noise: false
-    # yan_pendulum: seed of the process noise
+    # yan_pendulum: seed of the process and measurement noise
     noise_seed: 0
+    # yan_pendulum: Eq. 2.101 measurement errors added to every published state (the truth and the summary stay exact)
+    measurement_noise: false
+    # a command takes effect this long after the state it answers (the previous one is held until then; Yan Eq. 2.104 inner-loop delay 0.012 s); < cycle_s [s]
+    actuation_delay_s: 0.0
+    # yan_npsat1_slew: orbit time of the slew start, s after the ascending node (default: the free-t0 optimum of `ps-guidance fly npsat1-slew`) [s]
+    slew_start_s: 1085.73
+    # yan_magnetic: Yan Sec. 3.4.6.2.2 inertia case (1: 5, 5.1, 2; 2: 5.1, 2, 5 kg m^2)
+    inertia_case: 1
+    # yan_magnetic: orbit eccentricity (perigee altitude 560 km)
+    eccentricity: 0.1
+    # yan_magnetic: initial roll = pitch = yaw w.r.t. the orbit frame (0 = Yan's zero initial conditions) [deg]
+    initial_libration_deg: 0.0

@@ -16,8 +16,8 @@ import sys
 COMMAND_MODULES = (
     "ps_guidance.commands.solve_cmd",   # problems, solve
     "ps_guidance.commands.report_cmd",  # report: solve + between-node check + Rea-style plots
-    "ps_guidance.commands.fly_cmd",     # fly: offline closed-loop flights (Rea's Cases, ours)
-    "ps_guidance.commands.yan_cmd",     # fly-yan: Yan (2006) pendulum, NPSAT1 slew, magnetic control law
+    "ps_guidance.commands.fly_cmd",     # fly: offline flights (Rea's Cases, ours; Yan's pendulum, slew, magnetic law)
+    "ps_guidance.commands.yan_cmd",     # fly-yan: deprecated alias of `fly NAME` for Yan's scenarios
     "ps_guidance.commands.demo_cmd",    # demo over DDS, bag-info, bag-repair, ros-run stand-in
 )
 

@@ -4,8 +4,12 @@ Publishes ``/vehicle/state`` (ps_guidance_msgs/VehicleState) once per
 ``cycle_s`` of simulated time and ``/clock`` (rosgraph_msgs/Clock) so nodes
 with ``use_sim_time`` follow simulated time. Applies the latest
 ``/guidance/command`` (the scenario's control from it: thrust and attitude for
-the launch, ``cart_force[N]`` for ``yan_pendulum``) with a zero-order hold over
-the cycle and integrates with fixed RK4 steps of ``step_s``.
+the launch, ``cart_force[N]`` for ``yan_pendulum``, ``dipole_x/y/z[A*m^2]`` for
+``yan_npsat1_slew`` and ``yan_magnetic``) with a zero-order hold over the cycle
+(after ``actuation_delay_s``, during which the previous command still acts) and
+integrates with fixed RK4 steps of ``step_s``. Orbit scenarios start at their
+epoch (``start_time_s``: the slew's orbit time) and carry attitude, body rates
+and position/velocity on the orbit in the state.
 
 Time modes:
 
@@ -56,7 +60,20 @@ SIM_PARAMETERS = (
                   "", 0, 100),
     ParameterSpec("process_noise", bool, False, "yan_pendulum: Eq. 2.100 process-noise accelerations, drawn "
                   "once per cycle and held"),
-    ParameterSpec("noise_seed", int, 0, "yan_pendulum: seed of the process noise", "", 0),
+    ParameterSpec("noise_seed", int, 0, "yan_pendulum: seed of the process and measurement noise", "", 0),
+    ParameterSpec("measurement_noise", bool, False, "yan_pendulum: Eq. 2.101 measurement errors added to every "
+                  "published state (the truth and the summary stay exact)"),
+    ParameterSpec("actuation_delay_s", float, 0.0, "a command takes effect this long after the state it answers "
+                  "(the previous one is held until then; Yan Eq. 2.104 inner-loop delay 0.012 s); < cycle_s",
+                  "s", 0.0, 10.0),
+    ParameterSpec("slew_start_s", float, 1085.73, "yan_npsat1_slew: orbit time of the slew start, s after the "
+                  "ascending node (default: the free-t0 optimum of `ps-guidance fly npsat1-slew`)", "s", 0.0, 1e6),
+    ParameterSpec("inertia_case", int, 1, "yan_magnetic: Yan Sec. 3.4.6.2.2 inertia case (1: 5, 5.1, 2; "
+                  "2: 5.1, 2, 5 kg m^2)", "", 1, 2),
+    ParameterSpec("eccentricity", float, 0.1, "yan_magnetic: orbit eccentricity (perigee altitude 560 km)", "",
+                  0.0, 0.5),
+    ParameterSpec("initial_libration_deg", float, 0.0, "yan_magnetic: initial roll = pitch = yaw w.r.t. the "
+                  "orbit frame (0 = Yan's zero initial conditions)", "deg", -60.0, 60.0),
 )
 
 
@@ -79,13 +96,21 @@ def main(args: list[str] | None = None) -> int:
             self.params = parameters.declare(self, SIM_PARAMETERS)
             if self.params["step_s"] > self.params["cycle_s"]:
                 raise ParameterError("step_s must not exceed cycle_s")
+            if self.params["actuation_delay_s"] >= self.params["cycle_s"]:
+                raise ParameterError("actuation_delay_s must be shorter than cycle_s")
             scenario_class = SCENARIOS[self.params["scenario"]]
             options = {"t_final_s": self.params["t_final_s"]}
             if self.params["scenario"] == "rea_single_stage":
                 options.update(aero=self.params["truth_aero"], thrust_scale=self.params["thrust_scale"],
                                isp_scale=self.params["isp_scale"], density_scale=self.params["density_scale"])
             elif self.params["scenario"] == "yan_pendulum":
-                options.update(process_noise=self.params["process_noise"], noise_seed=self.params["noise_seed"])
+                options.update(process_noise=self.params["process_noise"], noise_seed=self.params["noise_seed"],
+                               measurement_noise=self.params["measurement_noise"])
+            elif self.params["scenario"] == "yan_npsat1_slew":
+                options.update(start_time_s=self.params["slew_start_s"])
+            elif self.params["scenario"] == "yan_magnetic":
+                options.update(inertia_case=self.params["inertia_case"], eccentricity=self.params["eccentricity"],
+                               initial_angle_deg=self.params["initial_libration_deg"])
             self.scenario = scenario_class(**options)
             self.scenario_radius = (self.scenario.vehicle.planet.radius if hasattr(self.scenario, "vehicle")
                                     else 6_378_137.0)
@@ -123,7 +148,19 @@ def main(args: list[str] | None = None) -> int:
             msg = VehicleState()
             msg.header.stamp, msg.header.frame_id = stamp, self.params["frame_id"]
             msg.sequence, msg.mission_time = sequence, t
-            if hasattr(self.scenario, "vehicle_state"):     # scenarios with their own state vector
+            if hasattr(self.scenario, "message_fields"):    # scenarios with attitude and their own state vector
+                fields = self.scenario.message_fields(t, x)
+                position, velocity, mass, extra = (fields["position"], fields["velocity"], fields["mass"],
+                                                   fields["extra"])
+                msg.extra_state_names = list(extra.keys())
+                msg.extra_state = [float(v) for v in extra.values()]
+                if "attitude" in fields:
+                    msg.has_attitude = True
+                    (msg.attitude.x, msg.attitude.y, msg.attitude.z,
+                     msg.attitude.w) = (float(v) for v in fields["attitude"])
+                    (msg.angular_velocity.x, msg.angular_velocity.y,
+                     msg.angular_velocity.z) = (float(v) for v in fields["angular_velocity"])
+            elif hasattr(self.scenario, "vehicle_state"):     # scenarios with their own state vector
                 position, velocity, mass, extra = self.scenario.vehicle_state(x)
                 msg.extra_state_names = list(extra.keys())
                 msg.extra_state = [float(v) for v in extra.values()]
@@ -150,7 +187,9 @@ def main(args: list[str] | None = None) -> int:
                         f"publishers: {self.command_sub.get_publisher_count()})")
                 time.sleep(0.05)
             time.sleep(0.3)   # let the reverse direction of discovery settle too
-            t, x, sequence = 0.0, self.scenario.initial_state(), 0
+            # scenarios on an orbit start at their epoch (mission time = orbit time of the field model)
+            t_start = float(getattr(self.scenario, "start_time_s", 0.0))
+            t, x, sequence = t_start, self.scenario.initial_state(), 0
             control, burnt_out = None, False
             max_q, max_accel = 0.0, 0.0
             timeouts, statuses, cycles = 0, {}, 0
@@ -162,6 +201,7 @@ def main(args: list[str] | None = None) -> int:
             while end is None and rclpy.ok():
                 sequence += 1
                 self.publish_state(t, x, sequence)
+                previous_control = control
                 if p["mode"] == "lockstep":
                     cmd = self.wait_for_command(sequence, p["command_timeout_s"])
                     if cmd is None:
@@ -169,7 +209,7 @@ def main(args: list[str] | None = None) -> int:
                         log.warning(f"no command for state {sequence} within {p['command_timeout_s']} s",
                                     throttle_duration_sec=2.0)
                 else:
-                    target_wall = wall_start + (t + p["cycle_s"]) / p["speed"]
+                    target_wall = wall_start + (t - t_start + p["cycle_s"]) / p["speed"]
                     time.sleep(max(0.0, target_wall - time.monotonic()))
                     cmd = self.latest_command
                 if cmd is not None:
@@ -179,6 +219,9 @@ def main(args: list[str] | None = None) -> int:
                         break
                     if cmd.status not in (GuidanceCommand.STATUS_WAITING,):
                         control = self.scenario.control_from_command(cmd)
+                # actuation delay: a new command acts only after the first delay_steps steps of the cycle
+                delay_steps = (int(round(p["actuation_delay_s"] / h)) if previous_control is not None
+                               and control is not previous_control else 0)
                 if control is None:
                     raise RuntimeError(f"no usable command for state {sequence}; guidance is not flying")
                 t_cycle_start = t
@@ -197,11 +240,12 @@ def main(args: list[str] | None = None) -> int:
                     end = "guidance cutoff"
                     break
                 for i in range(n_steps):
-                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, control, h)
-                    q_pa, accel_g = self.scenario.monitor(t_cycle_start + (i + 1) * h, x, control)
+                    acting = previous_control if i < delay_steps else control
+                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, acting, h)
+                    q_pa, accel_g = self.scenario.monitor(t_cycle_start + (i + 1) * h, x, acting)
                     max_q, max_accel = max(max_q, q_pa), max(max_accel, accel_g)
                 cycles += 1
-                t = cycles * p["cycle_s"]      # no drift from summing steps: cycle k is at exactly k * cycle_s
+                t = t_start + cycles * p["cycle_s"]   # no drift from summing steps: cycle k is at k * cycle_s
                 if self.scenario.burnout_mass_kg is not None:
                     burnt_out = burnt_out or x[6] <= self.scenario.burnout_mass_kg
                 end = self.scenario.end_reason(t, x, burnt_out)

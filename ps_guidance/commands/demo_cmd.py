@@ -14,21 +14,42 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 DEMO_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
+YAN_CASES = ("yan-pendulum", "yan-slew", "yan-magnetic")
+PENDULUM_OUTER_DELAY_S, PENDULUM_INNER_DELAY_S = 0.12, 0.012     # Yan Eq. 2.104
 DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))
 
 
 def register(sub) -> None:
     demo = sub.add_parser("demo", help="closed-loop demo over DDS (sim_node + guidance_node), recorded to bags/")
-    demo.add_argument("--case", default="ours-IV", choices=["vertical-ascent", *DEMO_CASES, "yan-pendulum"],
+    demo.add_argument("--case", default="ours-IV", choices=["vertical-ascent", *DEMO_CASES, *YAN_CASES],
                       help="flight case (default: %(default)s: Rea's Table 8.1 ascent, tabular aero in the truth, "
                            "simplified in guidance); vertical-ascent = plumbing demo without optimisation; "
-                           "yan-pendulum = Yan's inverted pendulum on a cart (receding horizon + inner loop)")
+                           "yan-pendulum = Yan's inverted pendulum on a cart (receding horizon + inner loop); "
+                           "yan-slew = NPSAT1 time-optimal magnetic slew (shrinking horizon); yan-magnetic = "
+                           "PS magnetic control law in the e = 0.1 orbit")
     demo.add_argument("--cycle", type=float, default=None, metavar="S",
                       help="simulated time between states/commands (default 0.5 s vertical, 0.1 s launch, "
-                           "0.05 s pendulum)")
+                           "0.05 s pendulum, 1 s slew, 50 s magnetic)")
+    demo.add_argument("--duration", type=float, default=None, metavar="S",
+                      help="simulated time to fly (yan-pendulum 10 s; yan-magnetic 15000 s = 300 updates)")
+    demo.add_argument("--period", type=float, default=None, metavar="S",
+                      help="guidance re-plan / gain-update period (default: the law's; slew 10 s, magnetic 50 s)")
     demo.add_argument("--process-noise", action="store_true",
                       help="yan-pendulum: Eq. 2.100 process noise in the truth (seeded by --seed)")
-    demo.add_argument("--seed", type=int, default=0, help="yan-pendulum: process-noise seed")
+    demo.add_argument("--measurement-noise", action="store_true",
+                      help="yan-pendulum: Eq. 2.101 measurement errors on the published states (seeded by --seed)")
+    demo.add_argument("--ekf", action="store_true", help="yan-pendulum: guidance filters the states with the EKF")
+    demo.add_argument("--delays", action="store_true",
+                      help="yan-pendulum: Eq. 2.104 delays, 0.12 s outer (guidance) and 0.012 s inner (the cart "
+                           "gets each command that late), compensated by state prediction")
+    demo.add_argument("--no-compensation", action="store_true",
+                      help="yan-pendulum with --delays: fly the late results instead of predicting the state")
+    demo.add_argument("--points", type=int, default=None, help="yan-pendulum: LGL points (default 32)")
+    demo.add_argument("--inertia-case", type=int, choices=(1, 2), default=1,
+                      help="yan-magnetic: inertia case of truth and guidance (default 1)")
+    demo.add_argument("--initial-libration", type=float, default=0.0, metavar="DEG",
+                      help="yan-magnetic: initial roll = pitch = yaw (default 0: Yan's zero initial conditions)")
+    demo.add_argument("--seed", type=int, default=0, help="yan-pendulum: process/measurement-noise seed")
     demo.add_argument("--realtime", type=float, metavar="SPEED", default=None,
                       help="run in real time at SPEED x wall clock instead of lockstep")
     demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
@@ -86,9 +107,36 @@ def run_demo(args) -> int:
         sim_params.update(scenario="vertical_ascent", cycle_s=args.cycle or 0.5)
     elif args.case == "yan-pendulum":
         cycle = args.cycle or 0.05
-        sim_params.update(scenario="yan_pendulum", cycle_s=cycle, step_s=min(0.002, cycle), t_final_s=10.0,
-                          command_timeout_s=30.0, process_noise=bool(args.process_noise), noise_seed=args.seed)
-        guidance_params.update(law="pendulum", lockstep=args.realtime is None, stale_after_s=30.0)
+        sim_params.update(scenario="yan_pendulum", cycle_s=cycle, step_s=min(0.002, cycle),
+                          t_final_s=args.duration or 10.0, command_timeout_s=30.0,
+                          process_noise=bool(args.process_noise), measurement_noise=bool(args.measurement_noise),
+                          noise_seed=args.seed)
+        guidance_params.update(law="pendulum", lockstep=args.realtime is None, stale_after_s=30.0,
+                               pendulum_ekf=bool(args.ekf))
+        if args.points:
+            guidance_params.update(pendulum_points=args.points)
+        if args.period:
+            guidance_params.update(guidance_period_s=args.period)
+        if args.delays:
+            sim_params.update(actuation_delay_s=PENDULUM_INNER_DELAY_S)
+            guidance_params.update(pendulum_outer_delay_s=PENDULUM_OUTER_DELAY_S,
+                                   pendulum_inner_delay_s=PENDULUM_INNER_DELAY_S,
+                                   pendulum_delay_compensation=not args.no_compensation)
+    elif args.case == "yan-slew":
+        cycle = args.cycle or 1.0
+        sim_params.update(scenario="yan_npsat1_slew", cycle_s=cycle, step_s=min(0.1, cycle), t_final_s=600.0,
+                          command_timeout_s=120.0)
+        guidance_params.update(law="npsat1_slew", lockstep=args.realtime is None, stale_after_s=120.0)
+        if args.period:
+            guidance_params.update(guidance_period_s=args.period)
+    elif args.case == "yan-magnetic":
+        cycle = args.cycle or 50.0
+        sim_params.update(scenario="yan_magnetic", cycle_s=cycle, step_s=min(1.0, cycle),
+                          t_final_s=args.duration or 15_000.0, command_timeout_s=30.0,
+                          inertia_case=args.inertia_case, initial_libration_deg=args.initial_libration)
+        guidance_params.update(law="magnetic", magnetic_case=args.inertia_case, stale_after_s=600.0)
+        if args.period:
+            guidance_params.update(guidance_period_s=args.period)
     else:
         from ps_guidance.flight.cases import case_named
 
@@ -136,11 +184,17 @@ def run_demo(args) -> int:
         print(json.dumps(summary))
     elif args.case == "yan-pendulum":
         print_pendulum_summary(summary)
+    elif args.case == "yan-slew":
+        print_slew_summary(summary)
+    elif args.case == "yan-magnetic":
+        print_magnetic_summary(summary)
     else:
         print_summary(summary)
     ok = summary.get("end") in ("apogee", "guidance cutoff", "time limit") and summary["bag_complete"]
-    if args.case == "yan-pendulum":
+    if args.case in ("yan-pendulum", "yan-magnetic"):
         ok = ok and summary.get("end") == "time limit"
+    elif args.case == "yan-slew":
+        ok = ok and summary.get("end") == "guidance cutoff"
     elif args.case != "vertical-ascent":
         ok = ok and summary.get("end") == "guidance cutoff"
     return 0 if ok else 1
@@ -184,7 +238,31 @@ def print_pendulum_summary(summary: dict) -> None:
              fmt(summary.get("cart_settle_1cm_s"), "{:.2f}")),
             ("final state x, v, theta, omega", ", ".join(f"{v:+.2e}" for v in summary.get("final_state", []))),
             ("process noise", summary.get("process_noise")),
+            ("measurement noise", summary.get("measurement_noise")),
             ]
+    _print_rows(rows, summary)
+
+
+def print_slew_summary(summary: dict) -> None:
+    fmt = (lambda v, f="{:.3f}": "never" if v is None else f.format(v))
+    rows = [("end of run", summary.get("end")), ("start (orbit time), s", fmt(summary.get("start_time_s"), "{:.2f}")),
+            ("slew time (to the planned end), s", fmt(summary.get("slew_time_s"), "{:.2f}")),
+            ("final pointing error, deg", fmt(summary.get("final_pointing_error_deg"))),
+            ("final rate error (w.r.t. the orbit frame), deg/s", fmt(summary.get("final_rate_error_deg_s"), "{:.2e}")),
+            ("first within 1 deg, s after the start", fmt(summary.get("first_within_1deg_s"), "{:.1f}")),
+            ("max |dipole|, A m^2", fmt(summary.get("max_abs_dipole"), "{:.2f}"))]
+    _print_rows(rows, summary)
+
+
+def print_magnetic_summary(summary: dict) -> None:
+    angles = (lambda v: "-" if v is None else ", ".join(f"{a:.3f}" for a in v))
+    rows = [("end of run", summary.get("end")),
+            ("inertia case, eccentricity", f"{summary.get('inertia_case')}, {summary.get('eccentricity')}"),
+            ("flown, orbits", f"{summary.get('duration_orbits', 0):.2f}"),
+            ("max |roll, pitch, yaw| last orbit, deg", angles(summary.get("max_abs_euler_last_orbit_deg"))),
+            ("  sampled at the state times, deg", angles(summary.get("max_abs_euler_last_orbit_sampled_deg"))),
+            *[(f"  orbit {k + 1}, deg", angles(v)) for k, v in enumerate(summary.get("max_abs_euler_per_orbit_deg", []))],
+            ("max |dipole| last orbit, A m^2", f"{summary.get('max_abs_dipole_last_orbit', 0):.4f}")]
     _print_rows(rows, summary)
 
 

@@ -1,6 +1,10 @@
-"""``ps-guidance fly CASE [--json] [--seed N] [--plot FILE] [--reference]``: an offline flight.
+"""``ps-guidance fly NAME [--json] [--seed N] ...``: an offline flight, launch or Yan (2006).
 
-CASE is ``rea-I``, ``rea-II`` (open loop), ``rea-III``, ``rea-IV`` (Rea's closed loop: 20 nodes, 50 s
+Yan's scenarios (``pendulum-*``, ``npsat1-slew``, ``magnetic-case1/2``) are flown by
+:mod:`ps_guidance.commands.yan_cmd` (their JSON carries each scenario's own figures; ``--samples``);
+the launch cases below by :mod:`ps_guidance.flight`. ``fly --help`` lists every name.
+
+Launch: CASE is ``rea-I``, ``rea-II`` (open loop), ``rea-III``, ``rea-IV`` (Rea's closed loop: 20 nodes, 50 s
 cycle, 10 iterations), ``ours-III``, ``ours-IV`` (converged re-solves every 1 s with near-term node
 concentration), or ``ours-III-dispersed`` / ``ours-IV-dispersed`` (``--seed`` draws the dispersions; a
 seed on a nominal case disperses it as well). Prints Rea's Table 8.2–8.5 layout; ``--json`` prints one
@@ -17,12 +21,40 @@ import json
 import sys
 
 
+# ps_guidance.flight.cases CASES + DISPERSED, spelled out so `--help` needs no numerics (a test keeps them equal)
+LAUNCH_CASES = {
+    "rea-I": "Rea Case I: open loop, simplified aero in the truth",
+    "rea-II": "Rea Case II: open loop, tabular aero in the truth",
+    "rea-III": "Rea Case III: 20 nodes, 50-s cycle, 10 iterations, simplified aero",
+    "rea-IV": "Rea Case IV: as III with tabular aero in the truth",
+    "ours-III": "ours: converged re-solves every 1 s, near-term node concentration, simplified aero",
+    "ours-IV": "ours on Case IV's mismatch (tabular aero in the truth)",
+    "ours-III-dispersed": "ours-III with dispersions drawn by --seed",
+    "ours-IV-dispersed": "ours-IV with dispersions drawn by --seed",
+}
+
+
+def flight_names() -> dict[str, str]:
+    """Every name ``fly`` accepts, with a one-line description (launch cases first, then Yan's)."""
+    from ps_guidance.commands.yan_cmd import DESCRIPTIONS
+
+    return {**LAUNCH_CASES, **DESCRIPTIONS}
+
+
 def register(subparsers) -> None:
-    fly = subparsers.add_parser("fly", help="offline closed-/open-loop launch flight (Rea Cases I-IV and ours)")
-    fly.add_argument("case", help="rea-I | rea-II | rea-III | rea-IV | ours-III | ours-IV | ours-III-dispersed | "
-                                  "ours-IV-dispersed")
+    import argparse
+
+    from ps_guidance.commands.yan_cmd import add_yan_options
+
+    listing = "\n".join(f"  {name:<36} {text}" for name, text in flight_names().items())
+    fly = subparsers.add_parser("fly", help="offline closed-/open-loop flight: Rea's Cases I-IV and ours, Yan's "
+                                            "pendulum, NPSAT1 slew and magnetic law",
+                                description="Fly one named scenario offline and print its figures.",
+                                epilog="names:\n" + listing, formatter_class=argparse.RawDescriptionHelpFormatter)
+    fly.add_argument("case", metavar="NAME", help="scenario name (listed below)")
     fly.add_argument("--json", action="store_true", help="print one JSON object")
-    fly.add_argument("--seed", type=int, default=None, help="dispersion seed")
+    fly.add_argument("--seed", type=int, default=None, help="dispersion seed (launch) / noise seed (pendulum)")
+    add_yan_options(fly)
     fly.add_argument("--plot", metavar="FILE", default=None, help="plot altitude, speed, thrust, q, acceleration")
     fly.add_argument("--reference", action="store_true",
                      help="also solve the converged open-loop optimum of the truth model")
@@ -30,6 +62,16 @@ def register(subparsers) -> None:
 
 
 def run_fly(args) -> int:
+    from ps_guidance.commands import yan_cmd
+
+    if args.case in yan_cmd.NAMES:
+        return yan_cmd.run_yan(args.case, args.json, args.seed, args.samples)
+    if args.samples is not None:
+        print("--samples applies to Yan's npsat1-slew and magnetic-case* only", file=sys.stderr)
+        return 2
+    if args.case not in LAUNCH_CASES:
+        print(f"unknown flight {args.case!r}; known: {', '.join(flight_names())}", file=sys.stderr)
+        return 2
     from ps_guidance.flight import case_named, fly, format_table, report_of
     from ps_guidance.flight.reference import converged_optimum
 

@@ -25,24 +25,37 @@ plan at the nominal 15° start, re-solved every 0.5 s of mission time, and at ev
 tracking correction (``pendulum_inner_loop``); commands carry ``cart_force[N]``, states must carry the
 extras ``x[m]``, ``v[m/s]``, ``theta[rad]``, ``omega[rad/s]``.
 
+``law:=npsat1_slew`` flies Yan's NPSAT1 time-optimal magnetic slew (:class:`ps_guidance.ros.yan_laws.SlewEngine`):
+a pre-flight free-t0 optimum, a re-plan from the first measured state, then warm shrinking-horizon re-plans
+every ``guidance_period_s`` (10 s) in the worker (lockstep answers), none in the last ``slew_terminal_s``;
+commands carry ``dipole_x/y/z[A*m^2]``, the planned attitude (body -> inertial) and ``cutoff_time`` = the
+planned end of the slew; states must carry the extras ``w1..w3[rad/s]``, ``q1..q4[-]`` (body w.r.t. the orbit
+frame). ``law:=magnetic`` runs Yan's pseudospectral LQ law (:class:`ps_guidance.ros.yan_laws.MagneticLaw`) in
+the state callback (about 20 ms): a one-orbit gain every ``guidance_period_s`` (50 s), the dipole held between
+updates; states carry ``phi/theta/psi[rad]``, ``w1..w3[rad/s]``. ``pendulum_ekf`` filters the pendulum's states
+with the offline EKF before guidance sees them; ``pendulum_outer/inner_delay_s`` and
+``pendulum_delay_compensation`` fly the Eq. 2.104 delay study.
+
 Callbacks run on one executor thread (rclpy's multi-threaded executor was measured 100x slower here);
 solves run in the worker. All numerics are in :mod:`ps_guidance.realtime`; this file only adapts.
 """
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
 from dataclasses import replace
 
 from ps_guidance.ros.dds_guard import require_loopback
+from ps_guidance.realtime.types import CommandStatus
 from ps_guidance.ros.parameters import ParameterSpec
 
 FLIGHT_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
 
 GUIDANCE_PARAMETERS = (
     ParameterSpec("law", str, "vertical_ascent", "guidance law / engine to run",
-                  choices=("vertical_ascent", "pseudospectral", "pendulum")),
+                  choices=("vertical_ascent", "pseudospectral", "pendulum", "npsat1_slew", "magnetic")),
     ParameterSpec("frame_id", str, "eci", "inertial frame id expected on states and stamped on commands"),
     ParameterSpec("command_rate_hz", float, 10.0, "rate of the steady command heartbeat", "Hz", 0.5, 1000.0),
     ParameterSpec("stale_after_s", float, 1.0, "state age (wall clock) after which commands say STALE_STATE",
@@ -52,16 +65,33 @@ GUIDANCE_PARAMETERS = (
                   "kg", 0.0),
     ParameterSpec("case", str, "ours-IV", "pseudospectral: flight case whose guidance NLP, mesh and engine "
                   "settings to use (ps-guidance fly CASE)", choices=FLIGHT_CASES),
-    ParameterSpec("guidance_period_s", float, 0.0, "pseudospectral/pendulum: mission time between re-solves "
-                  "(0 = the case's cycle; pendulum 0.5 s)", "s", 0.0, 1000.0),
-    ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral/pendulum: wall-time budget per re-solve "
-                  "(0 = the case's budget; pendulum 0.5 s)", "s", 0.0, 600.0, live=True),
-    ParameterSpec("lockstep", bool, False, "pseudospectral/pendulum: answer a state that triggers a re-solve "
-                  "only after that re-solve (deterministic runs with a lockstep simulator)"),
+    ParameterSpec("guidance_period_s", float, 0.0, "mission time between re-solves / gain updates (0 = the "
+                  "law's default: the case's cycle; pendulum 0.5 s; npsat1_slew 10 s; magnetic 50 s)", "s", 0.0,
+                  1000.0),
+    ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral/pendulum/npsat1_slew: wall-time budget per "
+                  "re-solve (0 = the case's budget; pendulum 0.5 s; npsat1_slew 10 s)", "s", 0.0, 600.0, live=True),
+    ParameterSpec("lockstep", bool, False, "pseudospectral/pendulum/npsat1_slew: answer a state that triggers a "
+                  "re-solve only after that re-solve (deterministic runs with a lockstep simulator)"),
     ParameterSpec("pendulum_points", int, 32, "pendulum: LGL points of the receding window", "", 8, 128),
     ParameterSpec("pendulum_horizon_s", float, 10.0, "pendulum: receding window length", "s", 1.0, 100.0),
     ParameterSpec("pendulum_inner_loop", bool, True, "pendulum: LTV tracking QP of the outer plan at every "
                   "state (Yan's inner loop, Eq. 2.85 bound on the total force)"),
+    ParameterSpec("pendulum_ekf", bool, False, "pendulum: filter the measured states with the EKF of the offline "
+                  "study (Eq. 2.100 process / Eq. 2.101 measurement noise model) before guidance uses them"),
+    ParameterSpec("pendulum_outer_delay_s", float, 0.0, "pendulum: a re-plan becomes available this long after "
+                  "its measurement (Yan Eq. 2.104: 0.12 s)", "s", 0.0, 1.0),
+    ParameterSpec("pendulum_inner_delay_s", float, 0.0, "pendulum: the cart gets a command this long after the "
+                  "state it answers (Eq. 2.104: 0.012 s; the simulator's actuation_delay_s)", "s", 0.0, 1.0),
+    ParameterSpec("pendulum_delay_compensation", bool, True, "pendulum: with delays, plan from the state "
+                  "predicted across them (Yan Fig. 2.2) instead of flying the late result"),
+    ParameterSpec("slew_points", int, 32, "npsat1_slew: LGL points of the shrinking-horizon slew NLP", "", 8, 64),
+    ParameterSpec("slew_terminal_s", float, 40.0, "npsat1_slew: stop re-planning when the plan ends within this "
+                  "and fly it to its end (the NLP's minimum duration is 30 s)", "s", 30.0, 600.0),
+    ParameterSpec("magnetic_case", int, 1, "magnetic: inertia case of the guidance model (1: 5, 5.1, 2; "
+                  "2: 5.1, 2, 5 kg m^2)", "", 1, 2),
+    ParameterSpec("magnetic_eccentricity", float, 0.1, "magnetic: orbit eccentricity of the guidance model "
+                  "(perigee altitude 560 km)", "", 0.0, 0.5),
+    ParameterSpec("magnetic_points", int, 30, "magnetic: LGL points of the one-orbit PS law", "", 8, 80),
 )
 
 PENDULUM_NOMINAL_ANGLE_DEG = 15.0     # Yan Eq. 2.98: the guidance's pre-flight knowledge of the start
@@ -74,9 +104,13 @@ class EngineLaw:
         self.engine = engine
 
     def command(self, state):
-        command = self.engine.command_at(state.time)
+        return self.command_for(state, state.time)
+
+    def command_for(self, state, t: float):
+        """The command the plan gives for mission time ``t`` (the state's time, or later under a delay)."""
+        command = self.engine.command_at(t)
         plan = self.engine.current_plan
-        plan_age = 0.0 if plan is None else state.time - float(plan.snapshot.times[0])
+        plan_age = 0.0 if plan is None else t - float(plan.snapshot.times[0])
         cutoff = getattr(plan, "cutoff_time", None) if plan is not None else None
         return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age,
                        cutoff_time=float("nan") if cutoff is None else float(cutoff))
@@ -86,27 +120,54 @@ class PendulumLaw(EngineLaw):
     """Yan's pendulum guidance as a law: the outer receding-horizon plan (``engine.command_at``) plus, if
     ``inner`` (an :class:`~ps_guidance.realtime.ltv_tracking.LtvTrackingQP`), the inner-loop correction
     δU at the state from the LTV tracking QP over the rest of the flown window, total force clipped to the
-    bounds (Eq. 2.85) -- the inner step of :mod:`ps_guidance.yan.pendulum_flight` without delay, once per
-    state. A failed QP, or less than 1 s of window left, flies the outer force alone (no ROS)."""
+    bounds (Eq. 2.85) -- the inner step of :mod:`ps_guidance.yan.pendulum_flight`, once per state. A failed
+    QP, or less than 1 s of window left, flies the outer force alone (no ROS).
 
-    def __init__(self, engine, inner=None):
+    ``inner_delay_s`` (Eq. 2.104 δτ2): the command reaches the cart that long after the state. With
+    ``compensate`` the state is predicted across it with the force still acting (the previous command) and
+    the command is computed for t + δτ2 (Yan Fig. 2.2); without, it is computed for t and flown late."""
+
+    def __init__(self, engine, inner=None, inner_delay_s: float = 0.0, compensate: bool = True):
         super().__init__(engine)
         self.inner = inner
+        self.inner_delay_s = float(inner_delay_s)
+        self.compensate = compensate
+        self.last_force = 0.0
         self.inner_solves = self.inner_failures = 0
 
     def command(self, state):
-        command = super().command(state)
-        adapter = self.engine.problem
-        plan = self.engine.flown_plan(state.time)
-        if self.inner is None or plan is None:
-            return command
         import numpy as np
 
-        t = float(state.time)
+        adapter = self.engine.problem
+        t, x = float(state.time), adapter.vector_from_measurement(state)
+        if self.compensate and self.inner_delay_s > 0.0:
+            steps = max(1, int(math.ceil(self.inner_delay_s / 0.002)))
+            h = self.inner_delay_s / steps
+            u = np.array([self.last_force])
+            for _ in range(steps):                       # RK4 with the force acting until the new one lands
+                k1 = adapter.derivative(t, x, u)
+                k2 = adapter.derivative(t, x + 0.5 * h * k1, u)
+                k3 = adapter.derivative(t, x + 0.5 * h * k2, u)
+                k4 = adapter.derivative(t, x + h * k3, u)
+                x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+                t += h
+        command = self._inner_command(state, t, x)
+        force = command.controls.get(adapter.keyed_control_names()[0])
+        if force is not None and command.status != CommandStatus.WAITING:
+            self.last_force = float(force)
+        return command
+
+    def _inner_command(self, state, t: float, x):
+        import numpy as np
+
+        command = self.command_for(state, t)
+        adapter = self.engine.problem
+        plan = self.engine.flown_plan(t)
+        if self.inner is None or plan is None:
+            return command
         t_end = plan.t_end
         if t_end - t < 1.0:
             return command
-        x = adapter.vector_from_measurement(state)
         node_t = self.inner.node_times(t, t_end)
         values = plan.solution.phases[0].interpolate(node_t - plan.time_offset)
         x_ref = np.column_stack([values[n] for n in adapter.state_names])
@@ -122,10 +183,11 @@ class PendulumLaw(EngineLaw):
         return replace(command, controls={k: float(v) for k, v in zip(adapter.keyed_control_names(), total)})
 
 
-def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool):
-    """Receding-horizon engine, law and nominal start state of Yan's pendulum (Q = I, R = 1)."""
-    import math
-
+def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool, outer_delay_s: float = 0.0,
+                       inner_delay_s: float = 0.0, compensate: bool = True):
+    """Receding-horizon engine, law and nominal start state of Yan's pendulum (Q = I, R = 1), with the
+    Eq. 2.104 delays (outer: the plan is available ``outer_delay_s`` after its measurement; inner: the
+    command acts ``inner_delay_s`` after its state) compensated by prediction or not."""
     import numpy as np
 
     from ps_guidance.problems.yan import pendulum
@@ -133,7 +195,7 @@ def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool):
     from ps_guidance.realtime.receding import RecedingConfig, RecedingHorizonEngine
 
     adapter = PendulumGuidanceProblem(points, horizon_s)
-    engine = RecedingHorizonEngine(adapter, RecedingConfig())
+    engine = RecedingHorizonEngine(adapter, RecedingConfig(delay_s=outer_delay_s, compensate=compensate))
     inner = None
     if inner_loop:
         from ps_guidance.realtime.ltv_tracking import LtvTrackingQP
@@ -142,7 +204,7 @@ def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool):
         inner = LtvTrackingQP(pendulum.casadi_dynamics(), points, q, [[pendulum.R_WEIGHT]], 10.0 * np.eye(4),
                               [-pendulum.MAX_FORCE], [pendulum.MAX_FORCE], solver="daqp")
     nominal = adapter.measurement(0.0, np.array([0.0, 0.0, math.radians(PENDULUM_NOMINAL_ANGLE_DEG), 0.0]))
-    return engine, PendulumLaw(engine, inner), nominal
+    return engine, PendulumLaw(engine, inner, inner_delay_s, compensate), nominal
 
 
 def build_pseudospectral_engine(case_name: str):
@@ -188,6 +250,7 @@ def main(args: list[str] | None = None) -> int:
             self.answered_sequence = 0          # last state a command has answered
             self.pending_state = None           # state waiting for the worker (lockstep answers)
             self.engine = None
+            self.estimator = None               # pendulum EKF on the measured states (pendulum_ekf)
             # -- guidance law -------------------------------------------------
             if self.params["law"] == "pseudospectral":
                 case, self.engine, nominal = build_pseudospectral_engine(self.params["case"])
@@ -202,7 +265,14 @@ def main(args: list[str] | None = None) -> int:
             elif self.params["law"] == "pendulum":
                 self.engine, law, nominal = build_pendulum_law(self.params["pendulum_points"],
                                                                self.params["pendulum_horizon_s"],
-                                                               self.params["pendulum_inner_loop"])
+                                                               self.params["pendulum_inner_loop"],
+                                                               self.params["pendulum_outer_delay_s"],
+                                                               self.params["pendulum_inner_delay_s"],
+                                                               self.params["pendulum_delay_compensation"])
+                if self.params["pendulum_ekf"]:
+                    from ps_guidance.ros.yan_laws import PendulumEstimator
+
+                    self.estimator = PendulumEstimator(self.engine.problem.keyed_state_names())
                 self.period = self.params["guidance_period_s"] or 0.5
                 self.budget = self.params["solve_budget_s"] or 0.5
                 self.get_logger().info(f"pre-flight solve for Yan's pendulum ({self.params['pendulum_points']} "
@@ -211,6 +281,34 @@ def main(args: list[str] | None = None) -> int:
                 self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
                                        f"{snapshot.solve_time:.3f} s, objective {snapshot.objective:.6f}")
                 self.next_replan = self.period
+            elif self.params["law"] == "npsat1_slew":
+                from ps_guidance.ros.yan_laws import SlewEngine, SlewLaw
+
+                self.engine = SlewEngine(self.params["slew_points"], self.params["slew_terminal_s"])
+                # 10 s: the plan's dipoles switch ~9 times in 231 s (each axis stays >= ~45 s on a bound), so
+                # every arc is corrected >= 4 times, while a warm re-solve takes 0.1-8 s (median ~1.4 s, so it
+                # fits the period in real time too). Measured offline with this truth: 10 s -> 247 s slew, 0.57
+                # deg short at the end; 20 s -> 258 s, 0.75 deg (the 32-point plan drifts between re-plans).
+                self.period = self.params["guidance_period_s"] or 10.0
+                self.budget = self.params["solve_budget_s"] or 10.0
+                self.get_logger().info(f"pre-flight: NPSAT1 free-t0 slew optimum ({self.params['slew_points']} "
+                                       "points) ...")
+                snapshot = self.engine.initialize()
+                self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
+                                       f"{snapshot.solve_time:.2f} s, slew {snapshot.objective:.2f} s from "
+                                       f"{snapshot.times[0]:.2f} s")
+                law = SlewLaw(self.engine)
+                self.next_replan = -math.inf        # the first state re-plans from the measured start
+            elif self.params["law"] == "magnetic":
+                from ps_guidance.ros.yan_laws import MagneticLaw
+
+                law = MagneticLaw(self.params["magnetic_case"], self.params["magnetic_eccentricity"],
+                                  self.params["magnetic_points"], self.params["guidance_period_s"] or 50.0)
+                warm_up_s = law.warm_up()
+                self.get_logger().info(f"magnetic PS law: case {self.params['magnetic_case']}, e = "
+                                       f"{self.params['magnetic_eccentricity']}, {self.params['magnetic_points']} "
+                                       f"points, update every {law.period_s:.0f} s over one orbit (first "
+                                       f"evaluation {warm_up_s * 1e3:.0f} ms)")
             else:
                 law = VerticalAscentLaw(self.params["max_thrust_n"], self.params["dry_mass_kg"])
             self.session = GuidanceSession(law, frame_id=self.params["frame_id"],
@@ -307,10 +405,12 @@ def main(args: list[str] | None = None) -> int:
                 return
             defer = False
             with self.lock:
+                if self.estimator is not None:
+                    state = self.estimator.filter(state)
                 command = self.session.on_state(state, time.monotonic())
                 accepted = self.session.last_state is state
                 if self.engine is not None and accepted and state.time >= self.next_replan \
-                        and not self.session.finished:
+                        and not self.session.finished and self._replan_wanted(state.time):
                     self.next_replan = state.time + self.period
                     defer = self.params["lockstep"]
                     self.pending_state = state if defer else None
@@ -318,6 +418,8 @@ def main(args: list[str] | None = None) -> int:
                     self.replan_request.set()
                 if not defer:
                     self.answered_sequence = state.sequence
+                    if accepted:
+                        self._note_answer(state, command)
             if command.status == CommandStatus.INVALID_STATE:
                 self.get_logger().warning(f"{command.reason} (rejected so far: {dict(self.session.rejected)})",
                                           throttle_duration_sec=1.0)
@@ -333,6 +435,22 @@ def main(args: list[str] | None = None) -> int:
                                       reason="re-solve in progress")
                 command = replace(command, state_sequence=self.answered_sequence)
             self._publish(command, self.get_clock().now().to_msg())
+
+        def _replan_wanted(self, t: float) -> bool:
+            wanted = getattr(self.engine, "replan_wanted", None)    # the slew's terminal phase says no
+            return True if wanted is None else bool(wanted(t))
+
+        def _note_answer(self, state, command):
+            """The EKF predicts with the force the cart really gets: this answer, after the actuation delay."""
+            import numpy as np
+
+            if self.estimator is None or command.status in (CommandStatus.WAITING, CommandStatus.INVALID_STATE):
+                return
+            force = command.controls.get("cart_force[N]")
+            if force is not None:
+                adapter = self.engine.problem          # the cart clips to the same bounds (Eq. 2.85)
+                self.estimator.note_force(state.time + self.params["pendulum_inner_delay_s"],
+                                          float(np.clip(force, adapter.control_lower[0], adapter.control_upper[0])))
 
         # -- worker ------------------------------------------------------------------
         def _solve_loop(self):
@@ -364,6 +482,7 @@ def main(args: list[str] | None = None) -> int:
                         self.session.last_command = command
                         self.session.finished = self.session.finished or command.status == CommandStatus.CUTOFF
                         self.answered_sequence = pending.sequence
+                        self._note_answer(pending, command)
                 if pending is not None:
                     self._publish(command, seconds_to_time(pending.time))
 
