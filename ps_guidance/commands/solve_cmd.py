@@ -47,9 +47,16 @@ def register(subparsers) -> None:
 def run_problems(args) -> int:
     from ps_guidance.problems import REGISTRY
 
-    width = max(len(name) for name in REGISTRY)
+    from ps_guidance.commands.fly_cmd import flight_names
+
+    flights = flight_names()
+    width = max(len(name) for name in (*REGISTRY, *flights))
+    print("optimal-control problems (ps-guidance solve / report NAME):")
     for name, entry in REGISTRY.items():
-        print(f"{name:<{width}}  {entry.description}")
+        print(f"  {name:<{width}}  {entry.description}")
+    print("flights and closed-loop scenarios (ps-guidance fly NAME):")
+    for name, text in flights.items():
+        print(f"  {name:<{width}}  {text}")
     return 0
 
 

@@ -21,8 +21,11 @@ def _run(*args):
 def test_problems_lists_every_registered_problem():
     result = _run("problems")
     assert result.returncode == 0, result.stderr
-    listed = {line.split()[0] for line in result.stdout.splitlines() if line.strip()}
+    problems, flights = result.stdout.split("flights and closed-loop scenarios")
+    listed = {line.split()[0] for line in problems.splitlines() if line.startswith("  ")}
     assert listed == set(REGISTRY)
+    from ps_guidance.commands.fly_cmd import flight_names
+    assert {line.split()[0] for line in flights.splitlines() if line.startswith("  ")} == set(flight_names())
 
 
 def test_solve_json_has_the_stable_keys():
