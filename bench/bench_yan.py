@@ -1,13 +1,14 @@
 """Bench of the Yan (2006) scenarios (docs/yan.md). Prints medians, ratios and the machine load.
 
     OPENBLAS_NUM_THREADS=1 python bench/bench_yan.py [pendulum] [slew] [law] [--starts 200] [--cold-every 20]
-        [--backward]
+        [--no-backward] [--png FILE] [--json FILE]
 
 * pendulum: Table 2.3 node sweep 16/24/32 — outer warm/cold re-solve and inner QP (DAQP and our active set)
   medians from the nominal closed loop, beside Yan's column; targets outer warm ≤ 20 ms, inner ≤ 2 ms (32).
-* slew: free-t0 optimum; ``--starts`` start times over one orbit, warm chain forward (and backward with
-  ``--backward``), cold from the default guess at every ``--cold-every``-th start; targets warm ≤ 150 ms
-  median, cold ≤ 3 s, ≥ 99 % optimal.
+* slew: Yan's 32-point free-t0 optimum; then the real-time study on the segmented NLP: ``--starts`` start
+  times over one orbit, the guidance's forward warm chain, a cold multi-start at every (``--cold-every``-th)
+  start and a backward warm chain (skip with ``--no-backward``), each judged against the others;
+  ``--png`` draws the slew-time curve. Targets: warm ≤ 150 ms median, cold ≤ 3 s, ≥ 99 % optimal.
 * law: PS control law vs Riccati (30 points), speed ratio.
 """
 from __future__ import annotations
@@ -54,34 +55,134 @@ def bench_pendulum() -> dict:
     return rows
 
 
-def bench_slew(starts: int, cold_every: int, backward: bool) -> dict:
-    from ps_guidance.problems.yan import npsat1_slew as slew
-    from ps_guidance.yan.slew_study import SlewStudy, orbit_start_times
+YAN_SLEW = {"cold_mean_s": 19.0, "warm_mean_s": 0.45, "cold_feasible_only": 0.011, "warm_feasible_only": 0.008,
+            "warm_optimal": 0.992, "starts": 1000, "spacing_s": 5.75}
+
+
+def plot_slew_times(sweep, path: str) -> None:
+    """Slew time against start time for each kind of solve (Yan Figs. 3.13–3.15), a small PNG."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(7.0, 3.4), dpi=90)
+    styles = {"cold": ("s", "tab:gray", 16), "warm-backward": ("^", "tab:orange", 10), "warm-forward": (".", "tab:blue", 14),
+              "warm-pool": ("o", "tab:green", 6)}
+    for kind in sweep.kinds():
+        records = sweep.by_kind(kind)
+        marker, colour, size = styles.get(kind, ("x", "k", 10))
+        axes.scatter([r.start_s for r in records], [r.slew_time_s for r in records], s=size, marker=marker,
+                     color=colour, label=kind, alpha=0.8, linewidths=0)
+    axes.plot(sweep.start_times, sweep.envelope(), color="k", linewidth=0.7, label="best of all")
+    axes.set_xlabel("start time t0 (s from the ascending node)")
+    axes.set_ylabel("slew time (s)")
+    axes.set_title("NPSAT1 180 deg magnetic slew over one orbit (4 x 8 LGL points)", fontsize=9)
+    axes.legend(fontsize=7, markerscale=1.5)
+    axes.grid(alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, yan_steps: int = 100) -> dict:
+    """Yan's benchmark on his 32-point NLP, then the real-time study on the segmented NLP."""
+    from ps_guidance.yan.slew_study import RealTimeSlew, SlewStudy, orbit_start_times, real_time_sweep, slew_time
     study = SlewStudy(32)
     _, optimum = study.optimum()
-    print(f"slew (load {load()}): optimum {optimum['slew_time_s']:.2f} s at t0 {optimum['start_s']:.1f} s "
-          f"(Yan 232.7 s at 1098.4 s), cold free-t0 solve {optimum['solve_time_s']:.2f} s, "
+    print(f"slew (load {load()}): 32-point free-t0 optimum {optimum['slew_time_s']:.2f} s at t0 "
+          f"{optimum['start_s']:.1f} s (Yan 232.7 s at 1098.4 s), {optimum['solve_time_s']:.2f} s, "
           f"{optimum['iterations']} it; switching agreement {optimum['switching_sign_agreement_saturated']}")
+    realtime = RealTimeSlew()
+    cold_solution, cold_info = realtime.cold(optimum["start_s"])
+    print(f"  segmented NLP ({realtime.mesh.describe()}): build {realtime.solver.build_time_s:.2f} s; cold "
+          f"multi-start at t0* {slew_time(cold_solution):.2f} s in {cold_info['wall_s']:.2f} s "
+          f"({cold_info['iterations']} it)")
+    chain = yan_spacing_chain(realtime, cold_solution, optimum["start_s"], yan_steps)
     times = orbit_start_times(starts, first=optimum["start_s"])
     started = time.time()
-    sweep = study.sweep(times, cold=False, backward=backward)
-    cold_times = times[::cold_every]
-    for t0 in cold_times[1:]:
-        c = time.process_time()
-        solution = study.solve_at(t0, None, warm=False)
-        from ps_guidance.yan.slew_study import SweepRecord
-        sweep.records.append(SweepRecord(float(t0), "cold", float(solution.objective), solution.success,
-                                         solution.iterations, solution.solve_time_s, time.process_time() - c))
+    sweep = real_time_sweep(times, realtime, cold_every=cold_every, backward=backward,
+                            progress=lambda text: print(f"    {text} ({time.time() - started:.0f} s, load {load()})",
+                                                        flush=True))
     summary = sweep.summary()
     summary["wall_s"] = time.time() - started
-    summary["local_minima"] = study.local_minima(slew.START_GUESS, guesses=5)
-    print(json.dumps(summary, indent=1))
+    summary["load_end"] = load()
+    columns = [k for k in ("warm-pool", "warm-forward", "cold", "warm-backward") if k in summary]
+    print(f"  sweep: {starts} start times {summary['start_spacing_s']:.2f} s apart, {summary['wall_s']:.0f} s wall, "
+          f"load {load()}; each kind judged against the best of the other kinds at the same t0")
+    header = f"  {'':34}{'Yan warm':>12}{'Yan cold':>12}" + "".join(f"{k:>16}" for k in columns)
+    print(header)
+
+    def row(label, yan_warm, yan_cold, key, fmt):
+        cells = "".join(f"{fmt(summary[k][key]):>16}" for k in columns)
+        print(f"  {label:34}{yan_warm:>12}{yan_cold:>12}{cells}")
+
+    percent = lambda v: f"{100 * v:.1f} %"
+    seconds = lambda v: f"{v:.3f} s"
+    row("optimal (within 0.2 %)", f"{100 * YAN_SLEW['warm_optimal']:.1f} %", f"{100 - 1.1:.1f} %", "optimal_fraction", percent)
+    row("feasible only", "0.8 %", "1.1 %", "feasible_only_fraction", percent)
+    row("failed", "0 %", "0 %", "failed_fraction", percent)
+    row("solve wall median", "", "", "solve_time_median_s", seconds)
+    row("solve wall mean", "0.45 s", "19 s", "solve_time_mean_s", seconds)
+    row("solve wall p90", "", "", "solve_time_p90_s", seconds)
+    row("solve wall max", "", "", "solve_time_max_s", seconds)
+    row("CPU median", "", "", "cpu_time_median_s", seconds)
+    row("iterations median", "", "", "iterations_median", lambda v: f"{v:.0f}")
+    row("iterations p90", "", "", "iterations_p90", lambda v: f"{v:.0f}")
+    print(f"  slew time over the orbit {summary['slew_time_min_s']:.1f}-{summary['slew_time_max_s']:.1f} s "
+          f"(Yan about 232-450 s)")
+    branch = np.asarray(sweep.branch_solve_times)
+    if branch.size:
+        summary["pool_branch_solve_median_s"] = float(np.median(branch))
+        summary["pool_branch_solve_p90_s"] = float(np.percentile(branch, 90))
+        print(f"  warm-pool: one branch re-solve median {1e3 * np.median(branch):.0f} ms, p90 "
+              f"{1e3 * np.percentile(branch, 90):.0f} ms over {branch.size} re-solves; the row above is the whole step")
     warm = summary["warm-forward"]
-    print(f"  targets: warm median {warm['solve_time_median_s']:.3f} s <= 0.150: {warm['solve_time_median_s'] <= 0.15}; "
-          f"optimal fraction {warm['optimal_fraction']:.3f} >= 0.99: {warm['optimal_fraction'] >= 0.99}")
+    print(f"  targets: warm median {1e3 * warm['solve_time_median_s']:.0f} ms <= 150 ms: "
+          f"{warm['solve_time_median_s'] <= 0.15} (x{YAN_SLEW['warm_mean_s'] / warm['solve_time_mean_s']:.1f} "
+          f"faster than Yan's mean); optimal {100 * warm['optimal_fraction']:.1f} % >= 99 %: "
+          f"{warm['optimal_fraction'] >= 0.99}")
+    if "warm-pool" in summary:
+        pool = summary["warm-pool"]
+        print(f"  branch pool: optimal {100 * pool['optimal_fraction']:.1f} % >= 99 %: {pool['optimal_fraction'] >= 0.99}; "
+              f"step median {1e3 * pool['solve_time_median_s']:.0f} ms")
     if "cold" in summary:
-        print(f"  cold median {summary['cold']['solve_time_median_s']:.2f} s <= 3 s: {summary['cold']['solve_time_median_s'] <= 3}")
-    return {"optimum": optimum, "sweep": summary}
+        cold = summary["cold"]
+        print(f"  cold median {cold['solve_time_median_s']:.2f} s <= 3 s: {cold['solve_time_median_s'] <= 3.0} "
+              f"(x{YAN_SLEW['cold_mean_s'] / cold['solve_time_mean_s']:.1f} faster than Yan's mean)")
+    if png:
+        plot_slew_times(sweep, png)
+        print(f"  slew-time curve: {png} ({os.path.getsize(png) / 1024:.0f} kB)")
+    summary["records"] = [vars(r) for r in sweep.records]
+    return {"optimum": optimum, "cold_at_optimum": {"slew_time_s": slew_time(cold_solution), **cold_info},
+            "yan_spacing_chain": chain, "sweep": summary}
+
+
+def yan_spacing_chain(realtime, seed, first: float, steps: int) -> dict:
+    """Warm re-solves at Yan's 5.75 s spacing from the cold plan at t0*: solve time and iterations only
+    (the sweep below judges optimality)."""
+    from ps_guidance.yan.slew_study import slew_time
+    previous, walls, cpus, iterations, times, failures = seed, [], [], [], [], 0
+    for k in range(1, steps + 1):
+        c0 = time.process_time()
+        solution = realtime.warm(first + YAN_SLEW["spacing_s"] * k, previous)
+        cpus.append(time.process_time() - c0)
+        walls.append(solution.solve_time_s)
+        iterations.append(solution.iterations)
+        if solution.success:
+            previous = solution
+            times.append(slew_time(solution))
+        else:
+            failures += 1
+    figures = {"steps": steps, "wall_median_s": float(np.median(walls)), "wall_p90_s": float(np.percentile(walls, 90)),
+               "wall_max_s": float(np.max(walls)), "cpu_median_s": float(np.median(cpus)),
+               "iterations_median": float(np.median(iterations)), "iterations_p90": float(np.percentile(iterations, 90)),
+               "failed": failures, "slew_time_range_s": (float(min(times)), float(max(times))) if times else None}
+    print(f"  warm chain at Yan's 5.75 s spacing, {steps} steps from t0* (load {load()}): wall median "
+          f"{1e3 * figures['wall_median_s']:.0f} ms, p90 {1e3 * figures['wall_p90_s']:.0f} ms, max "
+          f"{1e3 * figures['wall_max_s']:.0f} ms, CPU median {1e3 * figures['cpu_median_s']:.0f} ms, "
+          f"{figures['iterations_median']:.0f} it median ({figures['iterations_p90']:.0f} p90), {failures} failed; "
+          f"Yan warm mean 0.45 s; target <= 150 ms: {figures['wall_median_s'] <= 0.15}")
+    return figures
 
 
 def bench_law() -> dict:
@@ -99,8 +200,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("parts", nargs="*", default=["pendulum", "law", "slew"])
     parser.add_argument("--starts", type=int, default=200)
-    parser.add_argument("--cold-every", type=int, default=20)
-    parser.add_argument("--backward", action="store_true")
+    parser.add_argument("--cold-every", type=int, default=1, help="slew: cold multi-start at every k-th start")
+    parser.add_argument("--no-backward", action="store_true", help="slew: skip the backward warm chain")
+    parser.add_argument("--png", default=None, help="slew: write the slew-time curve to this PNG")
+    parser.add_argument("--yan-steps", type=int, default=100, help="slew: warm steps at Yan's 5.75 s spacing")
     parser.add_argument("--json", metavar="FILE", default=None)
     args = parser.parse_args()
     out = {"load_start": load()}
@@ -109,7 +212,7 @@ def main() -> None:
     if "law" in args.parts:
         out["law"] = bench_law()
     if "slew" in args.parts:
-        out["slew"] = bench_slew(args.starts, args.cold_every, args.backward)
+        out["slew"] = bench_slew(args.starts, args.cold_every, not args.no_backward, args.png, args.yan_steps)
     out["load_end"] = load()
     if args.json:
         with open(args.json, "w") as handle:

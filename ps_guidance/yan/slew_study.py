@@ -9,22 +9,25 @@ time the same built NLP is solved
   unchanged; only the times move), into the warm IPOPT instance. The chain goes forward over the orbit and,
   for the envelope, backward as well.
 
-Classification: a solve is **optimal** when its slew time is within ``optimal_tolerance`` (0.2 %) of the best
-time any of the three solves found at that start time, **feasible only** when it converged to something
-longer (a local minimum), **failed** when IPOPT did not converge. Yan's reference is the lower envelope of his
-cold starts; with three independent solves per start time ours is the same idea.
+Classification (:class:`SweepResult`): a solve is **optimal** when its slew time is within
+``optimal_tolerance`` (0.2 %) of the best time the *other* kinds of solve found at that start time,
+**feasible only** when it converged to something longer (a local minimum), **failed** when IPOPT did not
+converge. Yan's reference is the lower envelope of his cold starts; ours never includes the kind judged.
+
+The real-time re-solves (issue 7) use a segmented NLP (:class:`RealTimeSlew`), a branch-tracking guidance
+(:class:`BranchPool`) and :func:`real_time_sweep`; docs/yan.md §2 has the measurements.
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ps_guidance.problems.yan import npsat1_slew as slew
-from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, WarmStartOptions
-from ps_guidance.transcription import Mesh, transcribe
+from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
+from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
 
 def translated_guess(solution: Solution, mesh, t0: float) -> Guess:
@@ -86,32 +89,50 @@ class SweepRecord:
 
 @dataclass
 class SweepResult:
+    """Records of a start-time sweep. Each kind of solve is judged against an **independent** reference:
+    the shortest converged slew that the *other* kinds found at the same start time (a warm chain is never
+    its own yardstick)."""
+
     start_times: np.ndarray
     records: list = field(default_factory=list)
     optimal_tolerance: float = 2e-3
+    branch_solve_times: list = field(default_factory=list)    # each warm re-solve of the branch pool (s)
 
     def by_kind(self, kind: str) -> list[SweepRecord]:
         return [r for r in self.records if r.kind == kind]
 
-    def best(self) -> np.ndarray:
+    def kinds(self) -> list[str]:
+        return list(dict.fromkeys(r.kind for r in self.records))
+
+    def best(self, exclude: str | None = None) -> np.ndarray:
+        """Shortest converged slew per start time over all kinds except ``exclude`` (inf where none)."""
         best = np.full(self.start_times.size, np.inf)
         index = {float(t): i for i, t in enumerate(self.start_times)}
         for r in self.records:
-            if r.success:
+            if r.success and r.kind != exclude and math.isfinite(r.slew_time_s):
                 i = index[r.start_s]
                 best[i] = min(best[i], r.slew_time_s)
         return best
 
     def classify(self, kind: str) -> dict:
-        best = self.best()
+        """optimal: within ``optimal_tolerance`` of the independent reference (or shorter); feasible only:
+        converged but longer; failed: not converged. ``no_reference``: start times where no other kind
+        converged (counted optimal if this kind converged); ``shorter_than_reference``: this kind beat the
+        reference by more than the tolerance (the reference missed the optimum there)."""
+        reference = self.best(exclude=kind)
         index = {float(t): i for i, t in enumerate(self.start_times)}
         records = self.by_kind(kind)
-        optimal = feasible = failed = 0
+        optimal = feasible = failed = no_reference = shorter = 0
         for r in records:
+            ref = reference[index[r.start_s]]
             if not r.success:
                 failed += 1
-            elif r.slew_time_s <= best[index[r.start_s]] * (1 + self.optimal_tolerance):
+            elif not math.isfinite(ref):
                 optimal += 1
+                no_reference += 1
+            elif r.slew_time_s <= ref * (1 + self.optimal_tolerance):
+                optimal += 1
+                shorter += r.slew_time_s < ref * (1 - self.optimal_tolerance)
             else:
                 feasible += 1
         n = max(len(records), 1)
@@ -120,9 +141,16 @@ class SweepResult:
         its = np.array([r.iterations for r in records]) if records else np.zeros(1)
         return {"samples": len(records), "optimal": optimal, "feasible_only": feasible, "failed": failed,
                 "optimal_fraction": optimal / n, "feasible_only_fraction": feasible / n, "failed_fraction": failed / n,
+                "no_reference": no_reference, "shorter_than_reference": shorter,
                 "solve_time_median_s": float(np.median(times)), "solve_time_mean_s": float(np.mean(times)),
-                "solve_time_p90_s": float(np.percentile(times, 90)), "cpu_time_median_s": float(np.median(cpu)),
-                "iterations_median": float(np.median(its))}
+                "solve_time_p90_s": float(np.percentile(times, 90)), "solve_time_max_s": float(np.max(times)),
+                "cpu_time_median_s": float(np.median(cpu)), "cpu_time_mean_s": float(np.mean(cpu)),
+                "iterations_median": float(np.median(its)), "iterations_p90": float(np.percentile(its, 90))}
+
+    def envelope(self) -> np.ndarray:
+        """Shortest converged slew per start time over every kind (NaN where none converged)."""
+        best = self.best()
+        return np.where(np.isfinite(best), best, np.nan)
 
     def summary(self) -> dict:
         best = self.best()
@@ -132,8 +160,7 @@ class SweepResult:
                 "slew_time_min_s": float(finite.min()) if finite.size else None,
                 "slew_time_max_s": float(finite.max()) if finite.size else None,
                 "start_of_min_s": float(self.start_times[np.argmin(best)]) if finite.size else None,
-                **{kind: self.classify(kind) for kind in ("cold", "warm-forward", "warm-backward")
-                   if self.by_kind(kind)}}
+                **{kind: self.classify(kind) for kind in self.kinds()}}
 
 
 class SlewStudy:
@@ -226,5 +253,241 @@ def orbit_start_times(count: int, first: float = 0.0, span: float | None = None)
     return first + span * np.arange(count) / count
 
 
+
+
+# ---- real-time re-solves (segmented mesh) ----------------------------------------------------------
+#
+# Why a different NLP from the 32-point benchmark: with one 32-point segment the dense differentiation
+# matrix fills the KKT matrix, and a MUMPS factorisation costs 8–10 ms per IPOPT iteration on this
+# machine; four 8-point segments cost about 2 ms. Controls may jump at the knots (a bang-bang control
+# switches 9 times). The final q4 is left free: the dynamics preserve |q|, so fixing all four final
+# components makes the equality Jacobian rank-deficient by one and IPOPT regularises every iteration.
+REAL_TIME_POINTS = 8
+REAL_TIME_SEGMENTS = 4
+# Cold multi-start: the problem's own guess (straight line, zero dipoles) with these slew-time guesses.
+# The slew time over an orbit ranges over 230–700 s; one duration alone lands in a longer local
+# minimum or fails at many start times.
+COLD_DURATIONS_S = (240.0, 400.0, 600.0)
+
+
+def real_time_solver_options() -> SolverOptions:
+    """Cold settings: no bound relaxation, so the dipoles stay within ±30 A·m² exactly."""
+    return SolverOptions(ipopt={"bound_relax_factor": 0.0})
+
+
+def real_time_warm_options() -> WarmStartOptions:
+    """Warm re-solve settings. mu_init 1e-5 with pushes 1e-4: the bang-bang dipoles sit on their bounds,
+    and a smaller barrier makes IPOPT crawl away from the translated point (measured, docs/yan.md).
+    tol 1e-6, and an "acceptable" exit only with constraint violation ≤ 1e-6 and complementarity ≤ 1e-5:
+    IPOPT's default acceptable_constr_viol_tol 1e-2 accepted plans 0.7 % longer than the converged ones."""
+    return WarmStartOptions(mu_init=1e-5, push=1e-4, tol=1e-6, ipopt={
+        "acceptable_tol": 1e-3, "acceptable_iter": 2, "acceptable_constr_viol_tol": 1e-6,
+        "acceptable_compl_inf_tol": 1e-5, "acceptable_dual_inf_tol": 1e10, "bound_relax_factor": 0.0})
+
+
+def slew_time(solution: Solution) -> float:
+    """tf − t0 of a converged solution, NaN otherwise."""
+    if not solution.success:
+        return math.nan
+    phase = solution.phase()
+    return float(phase.tf - phase.t0)
+
+
+class RealTimeSlew:
+    """The fixed-t0 slew NLP on ``segments`` × ``points`` LGL points, built once, re-solved at each start
+    time from the previous start time's solution (primal and dual vectors, times moved)."""
+
+    def __init__(self, points: int = REAL_TIME_POINTS, segments: int = REAL_TIME_SEGMENTS):
+        self.problem = slew.setup(t0=slew.START_GUESS, free_final_scalar=True)
+        self.mesh = Mesh.of(slew=PhaseMesh.uniform(points, segments))
+        self.transcribed = transcribe(self.problem, self.mesh, TranscriptionOptions(continuous_controls=False))
+        self.solver = Solver(self.transcribed, real_time_solver_options(), real_time_warm_options())
+        self._layout = self.transcribed.layouts["slew"]
+
+    def set_start(self, t0: float) -> None:
+        self.solver.set_time("slew", t0=float(t0), tf=(float(t0) + 60.0, float(t0) + 1200.0))
+
+    def translated(self, solution: Solution, t0: float) -> Solution:
+        """``solution`` with its raw NLP vectors kept (exact duals) and t0, tf moved to start at ``t0``."""
+        layout = self._layout
+        x = solution.nlp.x.copy()
+        duration = (x[layout.tf_index] - x[layout.t0_index]) * layout.time_scale
+        x[layout.t0_index] = t0 / layout.time_scale
+        x[layout.tf_index] = (t0 + duration) / layout.time_scale
+        return replace(solution, nlp=replace(solution.nlp, x=x))
+
+    def warm(self, t0: float, previous: Solution, *, max_iter: int = 500, costates: bool = False) -> Solution:
+        """Re-solve at ``t0`` from the previous plan."""
+        self.set_start(t0)
+        if previous.nlp.layout_key != self.transcribed.layout_key:
+            previous = Guess.from_solution(previous, self.mesh)      # e.g. the benchmark's 32-point plan
+            return self.solver.solve(_moved_guess(previous, t0), warm=True, max_iter=max_iter, costates=costates)
+        return self.solver.solve(self.translated(previous, t0), warm=True, max_iter=max_iter, costates=costates)
+
+    def cold(self, t0: float, durations=COLD_DURATIONS_S, *, max_iter: int = 600,
+             budget_s: float | None = 3.0, costates: bool = False) -> tuple[Solution | None, dict]:
+        """Multi-start from nothing: the straight-line, zero-dipole guess with each slew-time guess in turn,
+        the shortest converged slew kept. Stops starting new guesses once ``budget_s`` of wall time is
+        spent (the running solve is also cut at the budget)."""
+        self.set_start(t0)
+        started = time.perf_counter()
+        best, tried, iterations = None, [], 0
+        for duration in durations:
+            remaining = None if budget_s is None else budget_s - (time.perf_counter() - started)
+            if remaining is not None and remaining <= 0.0:
+                break
+            solution = self.solver.solve(slew.linear_guess(self.mesh, t0, duration), warm=False,
+                                         max_iter=max_iter, max_wall_time=remaining, costates=costates)
+            iterations += solution.iterations
+            tried.append((duration, slew_time(solution)))
+            if solution.success and (best is None or slew_time(solution) < slew_time(best)):
+                best = solution
+        record = {"wall_s": time.perf_counter() - started, "iterations": iterations,
+                  "starts": [{"duration_guess_s": d, "slew_time_s": t} for d, t in tried]}
+        return best, record
+
+
+class BranchPool:
+    """Real-time guidance that tracks several local-minimum branches of T(t0) at once.
+
+    Why: over an orbit the slew-time landscape has crossing branches (docs/yan.md §2, Fig.
+    ``yan_slew_sweep.png``). A single warm chain follows its own branch smoothly past the crossing and ends
+    up flying a plan 30–60 % longer than the optimum; smaller t0 steps make this worse, not better. The pool
+    re-solves every tracked plan from its own previous solution at each start time, flies the shortest,
+    merges plans that converge to the same slew time (same branch), and every ``explore_every`` steps adds
+    one exploratory solve from an arbitrary guess (random dipoles, Yan's cold starts) to find new branches.
+    """
+
+    def __init__(self, realtime: RealTimeSlew, *, size: int = 3, explore_every: int = 5, explore_budget_s: float = 1.5,
+                 seed: int = 0, same_branch_tolerance: float = 2e-3):
+        self.realtime = realtime
+        self.size = size
+        self.explore_every = explore_every
+        self.explore_budget_s = explore_budget_s
+        self.rng = np.random.default_rng(seed)
+        self.tolerance = same_branch_tolerance
+        self.plans: list[Solution] = []
+        self.steps = 0
+
+    def add(self, solution: Solution | None) -> None:
+        if solution is not None and solution.success:
+            self.plans.append(solution)
+            self._prune()
+
+    def _prune(self) -> None:
+        kept: list[Solution] = []
+        for plan in sorted(self.plans, key=slew_time):
+            if all(abs(slew_time(plan) - slew_time(k)) > self.tolerance * slew_time(k) for k in kept):
+                kept.append(plan)
+        self.plans = kept[:self.size]
+
+    def step(self, t0: float) -> tuple[Solution | None, dict]:
+        """Re-solve every tracked branch at ``t0`` (and explore on schedule); the shortest plan and the
+        per-solve figures: ``branch_wall_s`` (each warm re-solve), ``total_wall_s``, ``iterations``."""
+        walls, iterations, converged = [], [], []
+        for plan in self.plans:
+            solution = self.realtime.warm(t0, plan)
+            walls.append(solution.solve_time_s)
+            iterations.append(solution.iterations)
+            if solution.success:
+                converged.append(solution)
+        branch_walls = list(walls)
+        if self.explore_every and self.steps % self.explore_every == 0:
+            self.realtime.set_start(t0)
+            guess = slew.random_guess(self.realtime.problem, self.realtime.mesh, self.rng, t0=t0,
+                                      duration=float(self.rng.uniform(240.0, 600.0)))
+            explored = self.realtime.solver.solve(guess, warm=False, max_iter=600, max_wall_time=self.explore_budget_s,
+                                                  costates=False)
+            walls.append(explored.solve_time_s)
+            iterations.append(explored.iterations)
+            if explored.success:
+                converged.append(explored)
+        self.steps += 1
+        if converged:                 # otherwise keep the previous plans: the vehicle flies the last good one
+            self.plans = converged
+            self._prune()
+        best = self.plans[0] if converged else None
+        return best, {"branch_wall_s": branch_walls, "total_wall_s": float(sum(walls)),
+                      "iterations": int(sum(iterations)), "branches": len(self.plans)}
+
+
+def _moved_guess(guess: Guess, t0: float) -> Guess:
+    phase = guess.phases["slew"]
+    duration = phase.tf - phase.t0
+    moved = PhaseGuess(float(t0), float(t0 + duration), phase.states, phase.controls, phase.dual_densities)
+    return Guess(guess.mesh, {"slew": moved}, guess.static_parameters, guess.boundary_multipliers)
+
+
+def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first: Solution | None = None,
+                    cold: bool = True, cold_every: int = 1, backward: bool = True, pool: bool = True,
+                    cold_budget_s: float | None = 3.0, progress=None) -> SweepResult:
+    """Yan's real-time test (Sec. 3.3.4.5) on the segmented NLP, three kinds of solve per start time:
+
+    * ``warm-forward`` — the guidance: each start time re-solved from the previous start time's plan
+      (the last converged one if a re-solve failed), beginning from ``first`` (e.g. the benchmark optimum)
+      or from a cold solve at the first start time;
+    * ``cold`` — :meth:`RealTimeSlew.cold` at every (``cold_every``-th) start time, from nothing;
+    * ``warm-backward`` — a chain from the cold solve at the last start time back to the first;
+    * ``warm-pool`` — the guidance with a :class:`BranchPool` from the same seed as ``warm-forward``; its
+      solve time is the whole step (every branch plus any exploration); the single branch re-solves are in
+      ``SweepResult.branch_solve_times``.
+
+    Each kind is classified against the other two (:class:`SweepResult`)."""
+    realtime = realtime or RealTimeSlew()
+    start_times = np.asarray(start_times, float)
+    result = SweepResult(start_times)
+    n = start_times.size
+
+    def record(t0, kind, solution, wall, cpu, iterations=None):
+        result.records.append(SweepRecord(float(t0), kind, slew_time(solution) if solution is not None else math.nan,
+                                          solution is not None and solution.success,
+                                          solution.iterations if iterations is None else iterations, wall, cpu))
+
+    colds = {}
+    if cold:
+        for i, t0 in enumerate(start_times):
+            if i % cold_every and i != n - 1:
+                continue
+            c0 = time.process_time()
+            solution, info = realtime.cold(t0, budget_s=cold_budget_s)
+            record(t0, "cold", solution, info["wall_s"], time.process_time() - c0, info["iterations"])
+            colds[i] = solution
+            if progress and len(colds) % 20 == 0:
+                progress(f"cold {len(colds)} (start {i + 1}/{n})")
+
+    def chain(order, seed, kind):
+        previous = seed
+        for count, i in enumerate(order):
+            c0 = time.process_time()
+            solution = realtime.warm(start_times[i], previous)
+            record(start_times[i], kind, solution, solution.solve_time_s, time.process_time() - c0)
+            if solution.success:
+                previous = solution
+            if progress and (count + 1) % 50 == 0:
+                progress(f"{kind} {count + 1}/{len(order)}")
+
+    seed = first
+    if seed is None:
+        seed = colds.get(0) or realtime.cold(start_times[0], budget_s=None)[0]
+    if seed is not None:
+        chain(range(n), seed, "warm-forward")
+    if seed is not None and pool:
+        branches = BranchPool(realtime)
+        branches.add(seed)
+        for i, t0 in enumerate(start_times):
+            c0 = time.process_time()
+            solution, info = branches.step(t0)
+            record(t0, "warm-pool", solution, info["total_wall_s"], time.process_time() - c0, info["iterations"])
+            result.branch_solve_times.extend(info["branch_wall_s"])
+            if progress and (i + 1) % 50 == 0:
+                progress(f"warm-pool {i + 1}/{n} ({info['branches']} branches)")
+    if backward:
+        last = colds.get(n - 1) or realtime.cold(start_times[-1], budget_s=None)[0]
+        if last is not None:
+            chain(range(n - 1, -1, -1), last, "warm-backward")
+    return result
+
+
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
-           "field_maximum_time"]
+           "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
+           "real_time_warm_options", "COLD_DURATIONS_S", "BranchPool"]

@@ -10,7 +10,9 @@ the body frame (Eq. 3.19); no gravity gradient in the slew model (Yan's Eqs. 3.1
 Rest in the orbit frame at both ends (Eqs. 3.20–3.25): q(t0) = (0, 0, 0, 1), q(tf) = (0, 0, sin β/2, cos β/2),
 β = 180°, so ω(t0) = (0, −ω0, 0) and ω(tf) = (0, +ω0, 0). Minimise tf − t0 (Eq. 3.26); t0 free in
 ``setup()`` (Yan's benchmark), fixed with ``Solver.set_time`` in the real-time study. No quaternion norm
-constraint (the dynamics preserve it; |q_i| ≤ 1.05 bounds only).
+constraint (the dynamics preserve it; |q_i| ≤ 1.05 bounds only). ``free_final_scalar`` leaves q4(tf) free:
+with |q| preserved, four fixed final components over-determine the NLP by one (the real-time NLP uses it).
+``smoothing`` adds a log-barrier control cost (evaluated for warm starts, not used by default).
 
 Yan: 232.7 s at t0 ≈ 1098.4 s (32 LGL points, DIDO). Our field geometry (α_G0 = 13.3°, θ'_m, φ'_m from
 Wertz) gives 231.4 s at t0 ≈ 1086 s (see :mod:`.magnetic`, docs/yan.md).
@@ -100,9 +102,14 @@ def end_conditions(slew_angle: float = SLEW_ANGLE):
 
 
 def setup(t0: float | None = None, greenwich_deg: float = magnetic.GREENWICH_ANGLE_DEG,
-          slew_angle: float = SLEW_ANGLE, start_window: tuple = (800.0, 1400.0)) -> Problem:
-    """t0 None: free in ``start_window`` (Yan's benchmark); a float fixes it (real-time study)."""
+          slew_angle: float = SLEW_ANGLE, start_window: tuple = (800.0, 1400.0), smoothing: float | None = None,
+          free_final_scalar: bool = False) -> Problem:
+    """t0 None: free in ``start_window`` (Yan's benchmark); a float fixes it (real-time study).
+    smoothing: if given, the runtime parameter ``smoothing`` = ε (its initial value) weights the barrier
+    ε ∫ Σ −ln(1 − (m_i/m_max)²) dt added to the slew time."""
     problem = Problem(NAME, sense="minimize", description=DESCRIPTION, objective_units="s", objective_scale=100.0)
+    if smoothing is not None:
+        problem.add_runtime_parameter("smoothing", float(smoothing), units="-")
     start = Free(start_window[0], start_window[1], guess=START_GUESS) if t0 is None else float(t0)
     t_guess = START_GUESS if t0 is None else float(t0)
     finish = Free(t_guess + 60.0, t_guess + 1200.0, guess=t_guess + DURATION_GUESS)
@@ -113,7 +120,8 @@ def setup(t0: float | None = None, greenwich_deg: float = magnetic.GREENWICH_ANG
         slew.add_state(name, units="rad/s", lower=-0.05, upper=0.05, initial=initial[name], final=final[name],
                        scale=0.01, guess=(initial[name], final[name]), description="inertial body rate")
     for name in QUATERNION_NAMES:
-        slew.add_state(name, units="-", lower=-1.05, upper=1.05, initial=initial[name], final=final[name],
+        fixed_end = None if (free_final_scalar and name == "q4") else final[name]
+        slew.add_state(name, units="-", lower=-1.05, upper=1.05, initial=initial[name], final=fixed_end,
                        scale=1.0, guess=(initial[name], final[name]))
     for name in CONTROL_NAMES:
         slew.add_control(name, units="A*m^2", lower=-MAX_DIPOLE, upper=MAX_DIPOLE, scale=MAX_DIPOLE, guess=0.0,
@@ -125,6 +133,11 @@ def setup(t0: float | None = None, greenwich_deg: float = magnetic.GREENWICH_ANG
         out = dict(zip(RATE_NAMES, wdot))
         out.update(zip(QUATERNION_NAMES, qdot))
         return out
+
+    if smoothing is not None:
+        @slew.lagrange
+        def control_barrier(t, x, u, p):
+            return p.smoothing * sum(-ca.log(1.0 - (u[n] / MAX_DIPOLE) ** 2) for n in CONTROL_NAMES)
 
     problem.mayer(lambda ev: ev.tf - ev.t0)
     return problem
