@@ -7,9 +7,11 @@
   the same with the real-time early exit): cold (one cold IPOPT solve from the converged primal) and warm
   (re-solve after a small perturbation of the lift-off state, primal + dual warm start through
   ``Solver.solve(previous)``), medians of ``--repeat`` runs, side by side with ratios; machine load printed.
-* ``optima``  — local-optima study of the same problem: short-coast basin (App. E guess t_f = 700 s) and
-  the half-orbit-coast basin (seeded with t_f ≥ 2000 s, then released) at N = 20 … 80.
-* ``coast``   — burn–coast–burn formulation (``rea_ascent_single_stage_coast``): basins by t_f cap, N continuation.
+* ``optima``  — Rea's single-phase problem at N = 20/30/40 (its optimum moves with N), then the converged
+  table of the ``coast`` section.
+* ``coast``   — Table 8.1 local optima in the burn–coast–burn formulation (``rea_ascent_single_stage_coast``):
+  the mass fraction against the coast length (continuation), each basin continued in N to 4 significant
+  digits, both aero models; patched-conic and coast-drag checks of the best; the distance of Rea's 0.042077.
 * ``d2``      — 2-D launch, D vs D² in three coordinate systems at 20 and 40 nodes (cost, iterations, time).
 * ``goddard`` — single-stage (both thrust variants) and the core's two-stage Goddard at increasing N.
 
@@ -114,62 +116,185 @@ def timing(repeat: int = 5, variants=("rea", "d_roll", "d_roll_rt"), points=(20,
     _save("timing", {"load": _load(), "rows": rows})
 
 
-def coast_optima(meshes=({"burn1": 20, "coast": 8, "burn2": 10}, {"burn1": 30, "coast": 8, "burn2": 10},
-                         {"burn1": 40, "coast": 10, "burn2": 12}, {"burn1": 60, "coast": 10, "burn2": 12}),
-                 caps=(3000.0, 1100.0)) -> None:
-    """Burn–coast–burn formulation (rea_ascent_single_stage_coast): each t_f cap seeds a basin from the
-    single-phase 20-node plan, then N is raised by continuation."""
+REA_MASS_FRACTION = single.REFERENCE_VALUE       # Rea's 20-node prediction, 0.042077 at t_f = 956 s
+FIGURE = Path(__file__).resolve().parents[1] / "docs" / "rea_table81_best.png"
+
+
+def plot_burn_coast_burn(solution, single_phase, path: Path, title: str = "") -> None:
+    """Altitude and thrust against time of a burn–coast–burn solution (LGL nodes, the Kepler coast sampled
+    from its exact arc) next to Rea's single-phase 20-node plan; a small PNG for the docs."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
     from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
-    seed = cold_start(single, 20, second_order=True).solution
-    rows = []
-    for cap in caps:
-        plan = seed
-        for pts in meshes:
-            t = time.perf_counter()
-            res = bcb.cold_start(pts, plan=plan, setup_kwargs={"tf_max": cap})
-            sol = res.solution
-            row = dict(cap=cap, mesh=pts, status=sol.status.value, iterations=res.history[-1].iterations,
-                       wall_s=time.perf_counter() - t, **bcb.phase_summary(sol))
-            rows.append(row)
-            print(row, flush=True)
-            if sol.success:
-                plan = sol
-    _save("coast_optima", rows)
+    radius = bcb.MISSION.vehicle.planet.radius
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True)
+    for phase in solution.phases:
+        r = np.sqrt(phase.states["rx"] ** 2 + phase.states["ry"] ** 2 + phase.states["rz"] ** 2)
+        top.plot(phase.time, (r - radius) / 1e3, "o-", ms=2.5, lw=1.0, label=f"{phase.name} (LGL nodes)")
+        bottom.plot(phase.time, phase.controls["T"] / 1e3, "o-", ms=2.5, lw=1.0, label=phase.name)
+    t, rs, _ = bcb.coast_samples(solution)
+    top.plot(t, (np.linalg.norm(rs, axis=1) - radius) / 1e3, "k-", lw=1.0, label="Kepler coast (exact arc)")
+    bottom.plot([t[0], t[-1]], [0.0, 0.0], "k-", lw=1.0)
+    ph = single_phase.phase()
+    r = np.sqrt(ph.states["rx"] ** 2 + ph.states["ry"] ** 2 + ph.states["rz"] ** 2)
+    top.plot(ph.time, (r - radius) / 1e3, "x:", color="grey", ms=3, lw=0.8, label="Rea's single phase, 20 nodes")
+    bottom.plot(ph.time, ph.controls["T"] / 1e3, "x:", color="grey", ms=3, lw=0.8)
+    top.set_ylabel("Altitude (km)")
+    bottom.set_ylabel("Thrust (kN)")
+    bottom.set_xlabel("Time (s)")
+    for axis in (top, bottom):
+        axis.grid(alpha=0.3)
+    top.legend(fontsize=7)
+    top.set_title(title, fontsize=9)
+    figure.tight_layout()
+    figure.savefig(path, dpi=80)
+    plt.close(figure)
+
+#: the basins of the Table 8.1 problem in the burn–coast–burn formulation: (label, held t_f or None = free)
+COAST_BASINS = (("short: t_f held at Rea's 956 s", 956.0),
+                ("intermediate: t_f held at 1400 s", 1400.0),
+                ("half-orbit: t_f held at 2700 s", 2700.0),
+                ("best: t_f and coast free", None))
 
 
-def optima(points=(20, 30, 40, 60, 80)) -> None:
-    """Two basins of the Table 8.1 problem, each followed up in N."""
-    print(f"# local optima, 3-D single stage, D², load {_load()}")
-    rows = []
-    for basin, kwargs, guess_tf in (("short coast (App. E guess tf=700 s)", {}, 700.0),
-                                    ("half-orbit coast (seeded tf>=2000 s, then released)", {"tf_min": 2000.0}, 2700.0)):
-        previous = None
-        for n in points:
-            t = time.perf_counter()
-            if previous is None:
-                def guess(problem, mesh, tf=guess_tf):
-                    return single.initial_guess(problem, mesh, final_time=tf, range_angle=0.35 * tf / 700.0)
-                module = type("M", (), dict(setup=single.setup, initial_guess=staticmethod(guess),
-                                            BOOTSTRAP=single.BOOTSTRAP))
-                res = cold_start(module, n, second_order=True, setup_kwargs=kwargs)
-                seeded = res.solution
-                if kwargs:   # release the seeding bound, re-solve from the seeded optimum
-                    problem = single.setup()
-                    solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True))
-                    sol = solver.solve(primal_guess(seeded, solver.transcribed.mesh))
-                else:
-                    sol = seeded
-            else:
-                problem = single.setup()
-                solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True))
-                sol = solver.solve(primal_guess(previous, solver.transcribed.mesh))
-            previous = sol if sol.success else previous
-            row = dict(basin=basin, nodes=n, status=sol.status.value, objective=sol.objective, tf=sol.phase().tf,
-                       iterations=sol.iterations, wall_s=time.perf_counter() - t)
-            rows.append(row)
-            print(f"{basin:52s} N={n:3d} {row['status']:10s} m_f/m_o={row['objective']:.6f} "
-                  f"tf={row['tf']:7.1f} s it={row['iterations']:4d} {row['wall_s']:.1f}s", flush=True)
-    _save("optima", rows)
+def _vs_rea(value: float) -> float:
+    """Rea's 0.042077 relative to ``value``, % (negative: Rea below it)."""
+    return 100.0 * (REA_MASS_FRACTION / value - 1.0)
+
+
+def coast_optima(aeros=("simplified", "tabular"), coast_step: float = 300.0, coast_max: float = 3300.0,
+                 figure: Path | None = FIGURE) -> None:
+    """Table 8.1 local optima in the burn–coast–burn formulation (rea_ascent_single_stage_coast), per aero model:
+    (1) the single-phase 20-node bootstrap (Rea's problem) seeds a free burn–coast–burn solve; (2) a
+    continuation over the coast length at 20/8/10 points maps m_f/m_o against the coast (the basins are its
+    local maxima); (3) each basin — t_f held at Rea's 956 s, at 1400 s, at 2700 s, and the free optimum — is
+    continued in N (``bcb.N_CONTINUATION``) until 4 significant digits stand; (4) the best is checked against
+    a patched conic (impulsive insertion at apogee) and against the drag the Kepler coast neglects."""
+    from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
+    print(f"# Table 8.1 basins, burn-coast-burn, load {_load()}, {os.cpu_count()} cpus", flush=True)
+    out = {"load_start": _load(), "rea_mass_fraction": REA_MASS_FRACTION, "models": {}}
+    for aero in aeros:
+        t0 = time.process_time()
+        seed = cold_start(single, 20, setup_kwargs={"aero": aero}).solution
+        start = bcb.cold_start(None, plan=seed, setup_kwargs={"aero": aero}).solution
+        print(f"## {aero}: single-phase 20 nodes {seed.status.value} m_f/m_o={seed.objective:.6f} "
+              f"tf={seed.phase().tf:.1f} s -> burn-coast-burn 20/8/10 {start.status.value} "
+              f"{start.objective:.6f} ({time.process_time() - t0:.1f} s CPU)", flush=True)
+        problem, solver = bcb.build_solver(None, setup_kwargs={"aero": aero})
+        c0 = bcb.phase_summary(start)["coast_s"]
+        first = max(coast_step, coast_step * round(c0 / coast_step))
+        grid_down = np.arange(first, coast_step - 1.0, -coast_step)
+        grid_up = np.arange(first + coast_step, coast_max + 1.0, coast_step)
+        curve = {}
+        for grid in (grid_down, grid_up):
+            for duration, sol in bcb.coast_continuation(solver, problem, start, grid, max_iter=800):
+                curve[duration] = sol
+        map_rows = []
+        print(f"{'coast [s]':>9} {'status':10} {'m_f/m_o':>9} {'t_f [s]':>8} {'cut-off':>7} {'sweep':>6} {'it':>4}")
+        for duration in sorted(curve):
+            sol = curve[duration]
+            d = bcb.phase_summary(sol)
+            map_rows.append(dict(coast_s=duration, status=sol.status.value, mass_fraction=sol.objective,
+                                 final_time_s=d["final_time_s"], cutoff_s=d["cutoff_s"],
+                                 sweep_deg=d["coast_sweep_deg"], iterations=sol.iterations))
+            print(f"{duration:9.0f} {sol.status.value:10} {sol.objective:9.6f} {d['final_time_s']:8.1f} "
+                  f"{d['cutoff_s']:7.1f} {d['coast_sweep_deg']:6.1f} {sol.iterations:4d}", flush=True)
+        ok = [c for c in sorted(curve) if curve[c].success]
+        basin_rows, finest_held = [], []
+        print(f"{'basin':34} {'mesh':44} {'status':10} {'m_f/m_o':>10} {'t_f [s]':>8} {'coast [s]':>9} "
+              f"{'it':>4} {'CPU [s]':>7} {'Rea vs it':>9}")
+        for label, held in COAST_BASINS:
+            if held is None:   # free: from the best point of the map (warm, coast released) or the start
+                bcb.fix_coast_duration(solver, None)
+                best_point = max(ok, key=lambda c: curve[c].objective)
+                released = solver.solve(curve[best_point], max_iter=1500)
+                plan = released if released.success and released.objective > start.objective else start
+            else:              # the map point whose t_f is nearest the held one
+                plan = curve[min(ok, key=lambda c: abs(bcb.phase_summary(curve[c])["final_time_s"] - held))]
+            runs = bcb.converge_in_n(plan, aero=aero, final_time_s=held)
+            if held is None:
+                # the free optimum is flat in t_f (several local optima within 1e-5): also release t_f from the
+                # finest solution of each held basin, keep the best
+                points, segments = bcb.N_CONTINUATION[-1]
+                for other in finest_held:
+                    released, cpu = bcb.solve_on_mesh(other, points, segments, aero=aero)
+                    if released.success and released.objective > runs[-1][1].objective:
+                        runs.append((released.mesh.describe() + f" (t_f released from {other.phase('burn2').tf:.0f} s)",
+                                     released, cpu))
+            for mesh, sol, cpu in runs:
+                d = bcb.phase_summary(sol)
+                row = dict(basin=label, mesh=mesh, status=sol.status.value, mass_fraction=sol.objective,
+                           final_time_s=d["final_time_s"], coast_s=d["coast_s"], sweep_deg=d["coast_sweep_deg"],
+                           iterations=sol.iterations, cpu_s=cpu, rea_vs_it_pct=_vs_rea(sol.objective),
+                           summary=d, load=_load())
+                basin_rows.append(row)
+                print(f"{label:34} {mesh:44} {row['status']:10} {row['mass_fraction']:10.7f} "
+                      f"{row['final_time_s']:8.1f} {row['coast_s']:9.1f} {row['iterations']:4d} {cpu:7.1f} "
+                      f"{row['rea_vs_it_pct']:+8.2f}%", flush=True)
+            if held is not None and runs[-1][1].success:
+                finest_held.append(runs[-1][1])
+            n = len(bcb.N_CONTINUATION)   # the continuation's two finest meshes agree to 4 significant digits?
+            finest, previous = basin_rows[-len(runs) + n - 1], basin_rows[-len(runs) + n - 2]
+            finest["digits_stable"] = bool(abs(finest["mass_fraction"] - previous["mass_fraction"]) < 5e-6)
+            if held is None:
+                check = bcb.coast_drag_check(sol, aero=aero)
+                finest["coast_drag_check"] = check
+                print(f"  best: coast sweep {d['coast_sweep_deg']:.1f} deg, Kepler coast {d['kepler_coast_s']:.0f} s vs half "
+                      f"its period {d['half_period_s']:.0f} s; apogee {d['coast_apogee_km']:.1f} km, perigee "
+                      f"{d['coast_perigee_km']:.1f} km; patched conic (impulsive insertion {d['impulsive_insertion_dv_m_s']:.1f} m/s"
+                      f" at apogee) {d['impulsive_mass_fraction']:.7f} vs finite burn {sol.objective:.7f}; "
+                      f"coast drag neglected {check['drag_delta_v_m_s']:.3f} m/s (peak q {check['max_dynamic_pressure_pa']:.2f} Pa); "
+                      f"burn floors slack {d['burn1_floor_slack_g']:.3f} / {d['burn2_floor_slack_g']:.3f} g; glide "
+                      f"propellant {d['glide_propellant_kg']:.2f} kg", flush=True)
+            if held is None and figure is not None and aero == "simplified":
+                plot_burn_coast_burn(sol, seed, figure, title=f"Table 8.1, {aero} aero: best ({mesh}), "
+                                                                f"m_f/m_o = {sol.objective:.6f}")
+                print(f"  figure: {figure}", flush=True)
+        out["models"][aero] = dict(single_phase_20=dict(mass_fraction=seed.objective, final_time_s=seed.phase().tf,
+                                                        status=seed.status.value),
+                                   coast_map=map_rows, basins=basin_rows, cpu_s=time.process_time() - t0)
+        print(f"## {aero}: {time.process_time() - t0:.0f} s CPU, load {_load()}", flush=True)
+    out["load_end"] = _load()
+    _save("coast", out)
+
+
+def optima(points=(20, 30, 40), max_wall_s: float = 300.0) -> None:
+    """Rea's single-phase Table 8.1 problem (D², his method) in N, from the bootstrap (App. E guess t_f = 700 s)
+    by continuation, each solve capped at ``max_wall_s``; then the converged burn–coast–burn table
+    (``coast`` section, run now if bench/results_rea.json does not have it). The single phase puts the
+    cut-off and the re-ignition inside one polynomial, so its optimum moves with N (docs)."""
+    print(f"# Table 8.1, single phase (Rea's formulation), D², load {_load()}", flush=True)
+    rows, previous = [], None
+    print(f"{'N':>3} {'status':10} {'m_f/m_o':>10} {'t_f [s]':>8} {'it':>5} {'CPU [s]':>7} {'Rea vs it':>9}")
+    for n in points:
+        t = time.process_time()
+        if previous is None:
+            sol = cold_start(single, n, second_order=True).solution
+        else:
+            problem = single.setup()
+            solver = build_solver(problem, make_mesh(problem, n), TranscriptionOptions(second_order=True))
+            sol = solver.solve(primal_guess(previous, solver.transcribed.mesh), max_wall_time=max_wall_s)
+        previous = sol if sol.success else previous
+        row = dict(formulation="single phase (Rea)", nodes=n, status=sol.status.value, mass_fraction=sol.objective,
+                   final_time_s=sol.phase().tf, iterations=sol.iterations, cpu_s=time.process_time() - t,
+                   rea_vs_it_pct=_vs_rea(sol.objective), load=_load())
+        rows.append(row)
+        print(f"{n:3d} {row['status']:10} {row['mass_fraction']:10.7f} {row['final_time_s']:8.1f} "
+              f"{row['iterations']:5d} {row['cpu_s']:7.1f} {row['rea_vs_it_pct']:+8.2f}%", flush=True)
+    _save("optima", {"load": _load(), "single_phase": rows})
+    merged = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    if "coast" not in merged:
+        coast_optima()
+        merged = json.loads(RESULTS.read_text())
+    print("# converged burn-coast-burn basins (bench/results_rea.json 'coast'; finest mesh of each)")
+    for aero, model in merged["coast"]["models"].items():
+        finest = {}
+        for row in model["basins"]:
+            finest[row["basin"]] = row
+        for basin, row in finest.items():
+            print(f"{aero:10} {basin:34} {row['mass_fraction']:10.7f} t_f {row['final_time_s']:7.1f} s  "
+                  f"Rea vs it {row['rea_vs_it_pct']:+.2f}%  ({row['mesh']})")
 
 
 def d2(points=(20, 40)) -> None:

@@ -6,9 +6,10 @@ simplified aero (C_Bx = -0.6, slopes -4/rad, A_ref 61 m²), q ≤ 15 kPa, |a| �
 10 m, 10 m/s up. Rea used 20 LGL points, simplified aero, and (most likely) the D² method.
 
 Published value (thesis, Tables 8.2–8.5 "Predicted"): m_f/m_o = 0.042077 at t_f = 956 s, 20 nodes.
-It is one local optimum of a problem with several (a half-orbit-coast, Hohmann-like optimum near
-t_f ≈ 2700 s exists); docs/rea_problems.md has our local-optima study. t_f is bounded by ``tf_max``
-(default 3000 s).
+It is a 20-node optimum of one polynomial through a cut-off and a re-ignition, which moves with N; the
+converged optima (burn–coast–burn formulation, :mod:`.ascent_single_stage_coast`: the best is a long coast
+to the apogee of a transfer ellipse) are in docs/rea_problems.md, "Table 8.1 local optima". t_f is bounded
+by ``tf_max`` (default 3000 s).
 """
 from __future__ import annotations
 

@@ -158,13 +158,14 @@ class StageRecord:
 
 @dataclass(frozen=True, eq=False)
 class ColdStart:
-    """Result of :func:`cold_start`: the final solution, its (reusable) solver and problem, and what
-    each bootstrap step did."""
+    """Result of :func:`cold_start`: the final solution, its (reusable) solver and problem, what each
+    bootstrap step did, and the plan a multi-phase cold start was seeded from (``seed``, else None)."""
 
     solution: object
     solver: Solver
     problem: object
     history: tuple
+    seed: object = None
 
     @property
     def total_iterations(self) -> int:

@@ -1,0 +1,36 @@
+"""Flight yardsticks (ps_guidance.flight.reference) on a coarse mesh (burn 1: one 20-point segment): what
+must hold whatever the digits — the long-coast optimum beats the short-coast one, the short-coast yardstick
+is held at the t_f of Rea's single-phase optimum, and a flight is judged against the basin it ended in."""
+import pytest
+
+from ps_guidance.flight import reference
+
+COARSE = dict(points=20, segments=1)
+
+
+@pytest.fixture(scope="module")
+def optima():
+    return (reference.converged_optimum("simplified", **COARSE),
+            reference.long_coast_optimum("simplified", **COARSE))
+
+
+def test_long_coast_beats_short_coast(optima):
+    short, long = optima
+    assert short.status in ("SOLVED", "ACCEPTABLE") and long.status in ("SOLVED", "ACCEPTABLE")
+    assert short.basin == "short-coast" and short.tf_bound_active
+    assert long.basin == "long-coast" and not long.tf_bound_active
+    single, _ = reference._seed("simplified")
+    assert short.final_time_s == pytest.approx(single.phase().tf, abs=0.1)
+    assert long.final_time_s > 1300.0 and long.coast_s > short.coast_s > 0.0
+    assert long.mass_fraction > short.mass_fraction
+    # Rea's 20-node prediction (0.042077 at 956 s) sits between the two, within 1 %
+    assert short.mass_fraction < 0.042077 < long.mass_fraction
+    assert long.mass_fraction == pytest.approx(0.042077, rel=0.01)
+
+
+def test_basin_of_a_flight(optima):
+    short, long = optima
+    assert reference.basin_optimum("simplified", long.final_time_s + 50.0, **COARSE) == long
+    flight = reference.basin_optimum("simplified", 1003.0, **COARSE)
+    assert flight.tf_bound_active and flight.final_time_s == pytest.approx(1000.0, abs=1e-6)
+    assert short.mass_fraction < flight.mass_fraction < long.mass_fraction   # later t_f, more mass
