@@ -43,3 +43,27 @@ def test_tabular_truth_moves_the_open_loop_orbit(flights):
     assert abs(shift) > 20_000.0
     assert abs(tabular.terminal_errors["inclination_deg"]) < 0.1
     assert tabular.max_dynamic_pressure > simplified.max_dynamic_pressure
+
+
+def test_kepler_coast_gap_is_flown_engine_off():
+    """The burn–coast–burn plan has no nodes on its Kepler coast (a gap between `glide` and `burn2`): the
+    check flies that gap on the truth model with the engine off instead of restarting burn 2 at the wrong
+    time from the glide's end state."""
+    import numpy as np
+
+    from ps_guidance.problems.rea import REA_BY_NAME, solve_entry
+
+    solution = solve_entry(REA_BY_NAME["rea_ascent_single_stage_coast"]).solution
+    assert solution.success
+    glide, burn2 = solution.phases[1], solution.phases[2]
+    assert burn2.t0 - glide.tf > 1000.0                       # measured 1580 s
+    check = between_node_check(solution)
+    flown = check.flown
+    on_coast = (flown["time"] > glide.tf + 1.0) & (flown["time"] < burn2.t0 - 1.0)
+    assert on_coast.sum() >= 20
+    assert np.all(flown["thrust"][on_coast] == 0.0)
+    assert flown["altitude"][on_coast].min() > 120e3          # above the coast's floor (measured 127.5 km)
+    assert np.all(np.diff(flown["time"]) >= 0.0)
+    assert check.terminal_errors["final_mass_fraction"] == pytest.approx(
+        check.terminal_errors["planned_mass_fraction"], rel=1e-6)
+    assert abs(check.terminal_errors["inclination_deg"]) < 0.1   # measured -0.023 deg open loop

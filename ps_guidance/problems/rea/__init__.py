@@ -26,7 +26,7 @@ REA_ENTRIES: tuple = (
     ProblemEntry("rea_ascent_single_stage", _P + "ascent_single_stage", 20, second_order=True),
     ProblemEntry("rea_ascent_single_stage_d", _P + "ascent_single_stage", 20),
     ProblemEntry("rea_ascent_single_stage_coast", _P + "ascent_single_stage_coast",
-                 (("burn1", 20), ("coast", 8), ("burn2", 10))),
+                 (("burn1", 20), ("glide", 8), ("burn2", 10))),
     ProblemEntry("rea_ascent_two_stage", _P + "ascent_two_stage", (("stage1", 20), ("stage2", 30)), second_order=True),
     ProblemEntry("rea_ascent_two_stage_k1", _P + "ascent_two_stage_k1", (("stage1", 20), ("stage2", 30)),
                  second_order=True),

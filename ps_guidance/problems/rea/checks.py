@@ -270,7 +270,7 @@ def _check_ascent3d(solution, samples, control_samples, rtol, truth_aero, limits
     names_u = ["T", "qx", "qy", "qz", "qw"]
     flown_parts, planned_parts = [], []
     y = None
-    held_attitude = None
+    held_attitude, t = None, None
     for phase in solution.phases:
         if "T" in phase.controls:
             control = _control_function(phase, names_u, control_samples)
@@ -280,6 +280,16 @@ def _check_ascent3d(solution, samples, control_samples, rtol, truth_aero, limits
             attitude = held_attitude if held_attitude is not None else np.array([0.0, 0.0, 0.0, 1.0])
             control = _constant_control(np.concatenate([[0.0], attitude]))
         y0 = np.array([phase.states[n][0] if n in phase.states else np.nan for n in names_x])
+        if y is not None and phase.t0 > t[-1] + 1e-6:
+            # A gap between phases (an exact Kepler coast with no nodes, ascent_single_stage_coast): the
+            # engine is off; fly it on the truth model with the last attitude held.
+            coast_control = _constant_control(np.concatenate([[0.0], held_attitude]))
+
+            def coast_rhs(time, s):
+                return truth_dynamics(time, s, coast_control(time), vehicle, atmosphere, aero)
+            gap_samples = max(20, samples // 4)
+            t, y = _integrate(coast_rhs, t[-1], phase.t0, y[:, -1], gap_samples, rtol)
+            flown_parts.append((t, _quantities_3d(t, y, coast_control(t), vehicle, atmosphere, aero)))
         if y is not None:
             y0[:6] = y[:6, -1]
             if not np.isfinite(y0[6]):
