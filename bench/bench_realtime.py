@@ -4,10 +4,21 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
 
 Prints for every flight the thesis-format figures, max q / acceleration between nodes, solve-time median
 and p99 (wall and CPU), deadline misses (re-solves whose wall time exceeded the budget = the compensated
 latency), and the machine load (the machine is shared: wall time can exceed CPU time).
+
+``resolve`` (issue 4 item 2): the 3-D single-stage problem of Table 8.1 in the form guidance re-solves it
+(D, not D²: the D² Hessian is dense, docs/rea_problems.md; roll pinned; the coast-attitude regulariser;
+node-1 controls free; one phase of N points), cold and warm at each N, side by side with ratios:
+
+* cold — one cold IPOPT solve (mu_init 0.1) from the converged plan's primal values (as bench_rea ``timing``);
+* warm — re-solve after perturbing the lift-off state (σ 10 m per axis, 0.5 m/s per axis) from the converged
+  plan's primal and dual vectors, tol 1e-8, **fully converged** (IPOPT Solve_Succeeded; the count is printed);
+* warm, real-time early exit (tol 1e-6, acceptable 1e-4, as flown);
+* warm, capped at 10 iterations (Rea Cases III/IV's setting: 74 s of CPU per re-solve in 2001).
 """
 from __future__ import annotations
 
@@ -24,14 +35,19 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from ps_guidance.flight import case_named, fly, format_table, report_of  # noqa: E402
 from ps_guidance.flight.reference import basin_optimum, converged_optimum, long_coast_optimum  # noqa: E402
 
+REA_CPU_PER_RESOLVE_S = 74.0      # Rea (2001) Ch. 8: CPU per 10-iteration re-optimisation (74-93 s)
+
 
 def load() -> str:
     one, five, fifteen = os.getloadavg()
     return f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} on {os.cpu_count()} CPUs"
 
 
-def targets(report, reference) -> dict:
-    """The issue's targets; ``reference`` = the mass yardstick (see :func:`yardsticks`)."""
+def targets(report, reference, clock: str = "wall") -> dict:
+    """The issue's targets; ``reference`` = the mass yardstick (see :func:`yardsticks`). ``clock``: the
+    re-plan times judged are wall (``"wall"``) or CPU (``"thread_cpu"``: the deadline clock of the run)."""
+    median = report.replan_cpu_median_s if clock == "thread_cpu" else report.replan_wall_median_s
+    p99 = report.replan_cpu_p99_s if clock == "thread_cpu" else report.replan_wall_p99_s
     return {
         "|dh| < 100 m": abs(report.altitude_error_m) < 100.0,
         "|dv| < 0.5 m/s": abs(report.speed_error_m_s) < 0.5,
@@ -39,8 +55,8 @@ def targets(report, reference) -> dict:
         "|di| < 0.001 deg": abs(report.inclination_error_deg) < 1e-3,
         "mass within 0.5 % of optimum": abs(report.final_mass_fraction / reference - 1.0) < 5e-3,
         "max q <= 1.01 q_max": report.max_q_pa <= 1.01 * 15_000.0,
-        "p99 <= 200 ms": report.replan_wall_p99_s <= 0.2,
-        "median <= 50 ms": report.replan_wall_median_s <= 0.05,
+        "p99 <= 200 ms": p99 <= 0.2,
+        "median <= 50 ms": median <= 0.05,
         "no deadline misses": report.deadline_misses == 0,
     }
 
@@ -56,44 +72,153 @@ def yardsticks(aero: str, report) -> dict:
             "vs_best_pct": 100 * (report.final_mass_fraction / best.mass_fraction - 1)}
 
 
-def run_cases(names, with_reference=True):
+def with_clock(case, clock: str):
+    """``case`` with its engine's deadline measured on ``clock`` ("wall" or "thread_cpu"; see EngineConfig)."""
+    return replace(case, engine=replace(case.engine, deadline_clock=clock))
+
+
+def _fly_report(args):
+    name, seed, clock = args
+    return report_of(fly(with_clock(case_named(name, seed), clock)))
+
+
+def run_cases(names, with_reference=True, clock="wall"):
     out = []
     for name in names:
-        print(f"# {name} ({load()})", flush=True)
-        report = report_of(fly(case_named(name), progress=True))
+        print(f"# {name} ({load()}, deadline clock {clock})", flush=True)
+        report = report_of(fly(with_clock(case_named(name), clock), progress=True))
         marks = yardsticks(case_named(name).truth_aero, report) if with_reference else None
         reference = marks["basin_optimum"] if marks else None
         print(format_table(report, reference), flush=True)
         if marks is not None and name.startswith("ours"):
             print("mass yardsticks:", json.dumps(marks), flush=True)
-            print("targets:", targets(report, reference), flush=True)
+            print("targets:", targets(report, reference, clock), flush=True)
         print(json.dumps(report.to_json()), flush=True)
         out.append(report)
     return out
 
 
+def resolve(points=(20, 30, 40), repeat: int = 7) -> list[dict]:
+    """Cold and warm re-solves of the Table 8.1 problem in guidance form (see the module docstring)."""
+    import time
+
+    from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE as mission
+    from ps_guidance.realtime.ascent_guidance import AscentGuidanceConfig, AscentGuidanceProblem
+    from ps_guidance.realtime.types import MeasuredState
+    from ps_guidance.models import launch_initial_state
+    from ps_guidance.solve import SolveStatus, WarmStartOptions
+
+    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
+    liftoff = MeasuredState(time=0.0, position=start.position, velocity=start.velocity,
+                            mass=mission.vehicle.initial_mass)
+    rows, preflight = [], None
+    print(f"# resolve: Table 8.1, D, roll pinned, coast regulariser, node 1 free; {load()}", flush=True)
+    for n in points:
+        config = AscentGuidanceConfig(near_duration=None, far_points=n, fix_roll=True, coast_attitude_weight=1e-5,
+                                      q_relaxation_weight=0.0, tf_rate_limit=None)
+        variants = {
+            "warm": WarmStartOptions(mu_init=1e-5, push=1e-6, tol=1e-8),
+            "warm_rt": WarmStartOptions(mu_init=1e-5, push=1e-6, early_exit=True),
+        }
+        adapters = {k: AscentGuidanceProblem(mission, config, warm_options=w, preflight=preflight)
+                    for k, w in variants.items()}
+        adapter = adapters["warm"]
+        adapter.configure(0.0, adapter.states_from_measurement(liftoff), None, first=True)
+        plan = adapter.solver.solve(adapter.initial_guess(), warm=False, costates=False)
+        if not plan.success:          # continue a stalled cold solve with the warm instance (as the engine)
+            plan = adapter.solver.solve(plan, warm=True, costates=False)
+        preflight = preflight or adapter._preflight
+        rng = np.random.default_rng(1)
+        perturbations = [(rng.normal(0.0, 10.0, 3), rng.normal(0.0, 0.5, 3)) for _ in range(repeat)]
+        timings: dict[str, list] = {"cold": [], "warm": [], "warm_rt": [], "cap10": []}
+        for dr, dv in perturbations:
+            state = MeasuredState(time=0.0, position=start.position + dr, velocity=start.velocity + dv,
+                                  mass=mission.vehicle.initial_mass)
+            for name in ("cold", "warm", "warm_rt", "cap10"):
+                a = adapters["warm_rt" if name == "warm_rt" else "warm"]
+                a.configure(0.0, a.states_from_measurement(state), plan)
+                cpu = time.process_time()
+                if name == "cold":
+                    sol = a.solver.solve(_primal_only(plan), warm=False, costates=False)
+                else:
+                    sol = a.solver.solve(plan, max_iter=10 if name == "cap10" else None, costates=False)
+                timings[name].append((sol.solve_time_s, time.process_time() - cpu, sol.iterations, sol.status))
+                a.solver.reset_bounds()
+        row = {"nodes": n, "objective": plan.objective, "tf_s": plan.phases[-1].tf, "status": plan.status.value,
+               "load": load()}
+        for name, values in timings.items():
+            walls = np.array([v[0] for v in values]); cpus = np.array([v[1] for v in values])
+            row[f"{name}_ms"] = 1e3 * float(np.median(walls))
+            row[f"{name}_cpu_ms"] = 1e3 * float(np.median(cpus))
+            row[f"{name}_iterations"] = float(np.median([v[2] for v in values]))
+            row[f"{name}_solved"] = sum(v[3] is SolveStatus.SOLVED for v in values)
+            row[f"{name}_statuses"] = sorted({v[3].value for v in values})
+        rows.append(row)
+        print(f"N={n}: plan {row['status']} J={row['objective']:.6f} tf={row['tf_s']:.1f} s | "
+              f"cold {row['cold_ms']:.0f} ms ({row['cold_iterations']:.0f} it) | "
+              f"warm {row['warm_ms']:.1f} ms ({row['warm_iterations']:.0f} it, SOLVED {row['warm_solved']}/{repeat}) | "
+              f"warm rt {row['warm_rt_ms']:.1f} ms ({row['warm_rt_iterations']:.0f} it {row['warm_rt_statuses']}) | "
+              f"10-it cap {row['cap10_ms']:.1f} ms | CPU: cold {row['cold_cpu_ms']:.0f}, warm {row['warm_cpu_ms']:.1f}, "
+              f"warm rt {row['warm_rt_cpu_ms']:.1f}, 10-it cap {row['cap10_cpu_ms']:.1f} ms | "
+              f"cold/warm {row['cold_ms'] / row['warm_ms']:.1f}x | Rea 74 s CPU / ours 10-it CPU "
+              f"{REA_CPU_PER_RESOLVE_S / (1e-3 * row['cap10_cpu_ms']):.0f}x | {row['load']}", flush=True)
+    for clock, suffix in (("wall", "ms"), ("CPU", "cpu_ms")):
+        print(f"{clock} time, medians of {repeat}:")
+        print("| N | cold [ms] (it) | warm, converged [ms] (it, SOLVED) | warm early exit [ms] (it) | 10-it cap [ms] "
+              "| cold/warm | Rea 74 s / 10-it cap |")
+        for r in rows:
+            print(f"| {r['nodes']} | {r['cold_' + suffix]:.0f} ({r['cold_iterations']:.0f}) | {r['warm_' + suffix]:.1f} "
+                  f"({r['warm_iterations']:.0f}, {r['warm_solved']}/{repeat}) | {r['warm_rt_' + suffix]:.1f} "
+                  f"({r['warm_rt_iterations']:.0f}) | {r['cap10_' + suffix]:.1f} | "
+                  f"{r['cold_' + suffix] / r['warm_' + suffix]:.1f}x | "
+                  f"{REA_CPU_PER_RESOLVE_S / (1e-3 * r['cap10_' + suffix]):.0f}x |")
+    print(load())
+    return rows
+
+
+def _primal_only(solution):
+    """The solution as a primal-only guess on its own mesh (what a cold start from a known trajectory gets)."""
+    from ps_guidance.solve import Guess, PhaseGuess
+    guess = solution.resample(solution.mesh)
+    phases = {n: PhaseGuess(p.t0, p.tf, p.states, p.controls, None) for n, p in guess.phases.items()}
+    return Guess(guess.mesh, phases, dict(solution.static_parameters), None)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("what", choices=("cases", "dispersed", "period"))
+    parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve"))
+    parser.add_argument("--points", type=int, nargs="*", default=[20, 30, 40])
+    parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--cases", nargs="*", default=["rea-I", "rea-II", "rea-III", "rea-IV", "ours-III", "ours-IV"])
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--seed0", type=int, default=0)
     parser.add_argument("--base", default="ours-IV-dispersed")
     parser.add_argument("--periods", type=float, nargs="*", default=[1.0, 0.5, 0.25])
+    parser.add_argument("--clock", choices=("wall", "thread_cpu"), default="wall",
+                        help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine)")
+    parser.add_argument("--jobs", type=int, default=1, help="dispersed: flights in parallel processes")
     args = parser.parse_args()
-    print(load())
+    print(load(), "deadline clock", args.clock)
     if args.what == "cases":
-        run_cases(args.cases)
+        run_cases(args.cases, clock=args.clock)
+    elif args.what == "resolve":
+        resolve(tuple(args.points), args.repeat)
     elif args.what == "dispersed":
         aero = "tabular" if "IV" in args.base else "simplified"
         reports, marks = [], []
-        for seed in range(args.seed0, args.seed0 + args.runs):
-            report = report_of(fly(case_named(args.base, seed)))
+        seeds = list(range(args.seed0, args.seed0 + args.runs))
+        jobs = [(args.base, seed, args.clock) for seed in seeds]
+        pool = None
+        if args.jobs > 1:
+            import multiprocessing
+            pool = multiprocessing.get_context("fork").Pool(args.jobs)
+        flown = pool.imap(_fly_report, jobs) if pool is not None else map(_fly_report, jobs)
+        for seed, report in zip(seeds, flown):          # printed as each flight lands (in seed order)
             reports.append(report)
             mark = yardsticks(aero, report)
             marks.append(mark)
             print(json.dumps({"seed": seed, **report.to_json(), "yardsticks": mark,
-                              "targets": targets(report, mark["basin_optimum"])}), flush=True)
+                              "targets": targets(report, mark["basin_optimum"], args.clock)}), flush=True)
         for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
                     "final_mass_fraction", "final_time_s", "max_q_pa", "solve_time_median_s", "solve_time_p99_s",
                     "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
@@ -104,7 +229,13 @@ def main() -> int:
         for key in ("vs_basin_pct", "vs_best_pct"):
             values = np.array([m[key] for m in marks])
             print(f"mass {key:12s} median {np.median(values):+.3f} %  worst {values.min():+.3f} %")
-        met = [all(targets(r, m["basin_optimum"]).values()) for r, m in zip(reports, marks)]
+        if pool is not None:
+            pool.close()
+            pool.join()
+        table = [targets(r, m["basin_optimum"], args.clock) for r, m in zip(reports, marks)]
+        for key in table[0]:
+            print(f"target {key:30s} met in {sum(t[key] for t in table)} / {len(table)} runs")
+        met = [all(t.values()) for t in table]
         print(f"runs meeting every target: {sum(met)} / {len(met)}")
         print(load())
     else:
@@ -112,9 +243,14 @@ def main() -> int:
             case = case_named("ours-IV")
             budget = min(case.wall_budget_s, 0.4 * period)
             case = replace(case, cycle_s=period, wall_budget_s=budget,
-                           engine=replace(case.engine, latency_s=budget), name=f"ours-IV@{period}s")
+                           engine=replace(case.engine, latency_s=budget, deadline_clock=args.clock),
+                           name=f"ours-IV@{period}s")
             report = report_of(fly(case))
+            mark = yardsticks("tabular", report)
             print(f"period {period} s: " + json.dumps(report.to_json()), flush=True)
+            print(f"period {period} s (budget {1e3 * budget:.0f} ms): mass {mark['vs_basin_pct']:+.3f} % vs "
+                  f"{mark['basin_optimum']:.6f}; targets {targets(report, mark['basin_optimum'], args.clock)}",
+                  flush=True)
         print(load())
     return 0
 

@@ -78,7 +78,12 @@ OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_poin
 """Our guidance NLP (docs/realtime.md, "Re-solve speed"): 8 + 16 LGL points, roll pinned, prograde hold
 in coasts, warm IPOPT with mu_init 1e-5 / push 1e-6 and the real-time early exit, 1 % q margin."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
-                           attitude_mode="quaternion", coast_threshold=1e-3)
+                           attitude_mode="quaternion", coast_threshold=1e-3, soft_deadline_fraction=0.5,
+                           feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True)
+"""Our engine: 0.2 s latency = budget; past half the budget the first iterate feasible to 1e-5 (scaled) is flown
+(soft deadline; measured on the wall clock at load 3.5-3.8: 1e-6 left 232 TIME_LIMIT fallbacks in a flight, 1e-5
+87), 10 % of the budget is kept for
+building the plan; delivered thrust estimated online for the delay and cutoff predictions."""
 
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",

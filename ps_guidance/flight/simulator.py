@@ -32,6 +32,8 @@ from ps_guidance.realtime.types import CommandStatus, MeasuredState
 
 from .cases import FlightCase
 
+LEFT_LIMIT_S = 1e-9   # s: RK4 end stages are evaluated this much inside the step (one-sided limits at jumps)
+
 
 @dataclass(eq=False)
 class FlightResult:
@@ -101,10 +103,14 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
                               dispersions)
 
     def rk4(t: float, x: np.ndarray, h: float) -> np.ndarray:
-        k1 = rhs(t, x)
+        # The first stage reads the commands just after the step's start, the last one just before its end
+        # (one-sided limits): a re-plan's command jump falls on a step boundary, up to a rounding ulp either
+        # way, and a stage evaluated on the wrong side applies the other plan's thrust to 1/6 of the step
+        # (seen: up to 7 cm/s per re-plan in the final burn).
+        k1 = rhs(t + LEFT_LIMIT_S, x)
         k2 = rhs(t + 0.5 * h, x + 0.5 * h * k1)
         k3 = rhs(t + 0.5 * h, x + 0.5 * h * k2)
-        k4 = rhs(t + h, x + h * k3)
+        k4 = rhs(t + h - LEFT_LIMIT_S, x + h * k3)
         return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
     omega = vehicle.planet.rotation_rate

@@ -332,10 +332,14 @@ class AscentGuidanceProblem(GuidanceProblem):
 
     # -- prediction and cutoff -------------------------------------------------------------------------
     def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
-        if x[6] <= self.dry_mass:
-            thrust = 0.0
+        thrust = 0.0 if x[6] <= self.dry_mass else thrust * self.thrust_model_scale
         return truth_dynamics(t, x, np.concatenate([[thrust], quaternion]), self.mission.vehicle,
                               self._atmosphere, self._aero)
+
+    def thrust_acceleration(self, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        if x[6] <= self.dry_mass:
+            return np.zeros(3)
+        return thrust * self.thrust_direction(quaternion) / x[6]
 
     def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
         """q of the guidance model (exact US 1976, co-rotating atmosphere, no wind) [Pa]."""

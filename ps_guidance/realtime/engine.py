@@ -44,9 +44,13 @@ import numpy as np
 
 from ps_guidance.solve import SolveStatus
 
+from .estimation import ThrustScaleEstimator
 from .horizon import GuidanceProblem, shifted_guess
 from .plan import ActivePlan
 from .types import IDENTITY_QUATERNION, Command, CommandStatus, MeasuredState, PlanSnapshot
+
+
+LEFT_LIMIT_S = 1e-9   # s: RK4 end stages are evaluated this much inside the step (command jumps on edges)
 
 
 @dataclass(frozen=True)
@@ -71,6 +75,20 @@ class EngineConfig:
         ``fallback_horizon_s`` from the current state (``GuidanceProblem.fallback_thrust_scale``): a stale
         plan inside the q bucket otherwise overshoots q by the model mismatch it could not correct. The
         status stays FALLBACK_PREVIOUS_PLAN and the reason says which scale was applied.
+    soft_deadline_fraction : with a wall budget, after this fraction of it IPOPT stops at the first iterate
+        that meets the constraints within ``feasibility_tol`` (scaled NLP; ``Solver.solve(feasible_after=)``)
+        and that feasible, not yet optimal, plan is flown (status OK/INFEASIBLE_RELAXED, the reason says so)
+        and warm-starts the next cycle. Why: the misses were single 20–40-iteration re-solves whose iterates
+        were feasible long before the dual tolerance was met; flying a feasible plan now beats flying the
+        stale one. None: only the hard limit (TIME_LIMIT → fallback).
+    post_solve_reserve_fraction : IPOPT's hard limit is the budget minus this fraction of it, kept for
+        building the plan (coast search, attitude spline) after the solve, so the whole re-plan meets the
+        budget and not only the IPOPT call.
+    estimate_thrust_scale : estimate delivered/model thrust acceleration online from the measured states
+        (:class:`ThrustScaleEstimator`) and use it in the delay and cutoff predictions.
+    deadline_clock : what the budget is measured in: ``"wall"`` (flight: the guidance computer's own
+        core) or ``"thread_cpu"`` (the re-plan thread's CPU time: emulates that dedicated core on a shared
+        bench machine, where other jobs make wall time 2–4× the CPU time; benches say which they used).
     """
 
     latency_s: float = 0.0
@@ -87,6 +105,11 @@ class EngineConfig:
     cold_max_iter: int = 3000
     fallback_throttle: bool = True
     fallback_horizon_s: float = 2.0
+    soft_deadline_fraction: float | None = None
+    feasibility_tol: float = 1e-6
+    post_solve_reserve_fraction: float = 0.0
+    estimate_thrust_scale: bool = False
+    deadline_clock: str = "wall"
 
 
 @dataclass(frozen=True)
@@ -119,6 +142,12 @@ class GuidanceEngine:
         self.records: list[ReplanRecord] = []
         self.terminal = False
         self._cpu_started = time.process_time()
+        self.thrust_estimator = ThrustScaleEstimator()
+        self._last_measured: MeasuredState | None = None
+        if config.deadline_clock not in ("wall", "thread_cpu"):
+            raise ValueError(f"deadline_clock must be 'wall' or 'thread_cpu', not {config.deadline_clock!r}")
+        self._clock = time.thread_time if config.deadline_clock == "thread_cpu" else time.perf_counter
+        self._clock_started = 0.0
 
     # ---- public interface -------------------------------------------------------------------------
     @property
@@ -131,10 +160,12 @@ class GuidanceEngine:
         with self._solve_lock:
             started = time.perf_counter()
             self._cpu_started = time.process_time()
+            self._clock_started = self._clock()
             reason = state.invalid_reason()
             if reason is not None:
                 raise ValueError(f"cannot initialise guidance from an invalid state: {reason}")
             adapter = self.problem
+            self._last_measured = state
             states = adapter.states_from_measurement(state)
             adapter.configure(state.time, states, None, first=True)
             solution = adapter.solver.solve(adapter.initial_guess(), warm=False, max_iter=self.config.cold_max_iter,
@@ -159,12 +190,15 @@ class GuidanceEngine:
         with self._solve_lock:
             started = time.perf_counter()
             self._cpu_started = time.process_time()
+            self._clock_started = self._clock()
             if self._active is None:
                 return self.initialize(state)
             plan = self._active[0]
             reason = state.invalid_reason()
             if reason is not None:
                 return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
+            if self.config.estimate_thrust_scale:
+                self._update_thrust_estimate(state)
             t_start = state.time + self.config.latency_s
             adapter = self.problem
             if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
@@ -174,22 +208,30 @@ class GuidanceEngine:
             times = adapter.configure(t_start, states, self._good)
             guess = (shifted_guess(self._good, adapter.solver.transcribed.mesh, times)
                      if self.config.shift_warm_start else self._good)
-            remaining = None
+            remaining = soft = None
             if wall_budget_s is not None:
-                remaining = max(wall_budget_s - (time.perf_counter() - started), 1e-3)
+                elapsed = self._clock() - self._clock_started
+                reserve = self.config.post_solve_reserve_fraction * wall_budget_s
+                remaining = max(wall_budget_s - reserve - elapsed, 1e-3)
+                if self.config.soft_deadline_fraction is not None:
+                    soft = max(self.config.soft_deadline_fraction * wall_budget_s - elapsed, 0.0)
             solution = adapter.solver.solve(guess, max_wall_time=remaining, max_iter=self.config.max_iter,
-                                            costates=False)
+                                            feasible_after=soft, feasibility_tol=self.config.feasibility_tol,
+                                            clock=self._clock, costates=False)
             capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
                          and np.isfinite(solution.objective))
-            if not (solution.success or capped_ok):
+            if not (solution.usable or capped_ok):
                 why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
                 return self._fallback(state, why, started, wall_budget_s, solution)
-            if solution.success:
-                self._good = solution
-            elif capped_ok:
-                self._good = solution      # Rea flew (and restarted from) the capped iterate
+            self._good = solution          # capped: Rea flew (and restarted from) the capped iterate
             status = self._status_of(solution)
-            note = "" if solution.success else f"capped iterate ({solution.iterations} it, not converged)"
+            if solution.success:
+                note = ""
+            elif solution.status == SolveStatus.FEASIBLE:
+                note = (f"feasible iterate at the soft deadline ({solution.iterations} it, "
+                        f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
+            else:
+                note = f"capped iterate ({solution.iterations} it, not converged)"
             new_plan = self._make_plan(solution, predicted, status, note)
             self._active = (new_plan, plan)
             self._record(state.time, status, solution, started, wall_budget_s, solved=True)
@@ -291,11 +333,52 @@ class GuidanceEngine:
             command = command_at(tt)
             return adapter.derivative(tt, xx, command.thrust, command.attitude)
 
-        k1 = f(t, x)
+        k1 = f(t + LEFT_LIMIT_S, x)                    # one-sided end stages: a command jump may sit on an edge
         k2 = f(t + 0.5 * h, x + 0.5 * h * k1)
         k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
-        k4 = f(t + h, x + h * k3)
+        k4 = f(t + h - LEFT_LIMIT_S, x + h * k3)
         return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def _update_thrust_estimate(self, state: MeasuredState) -> None:
+        """One sample of :class:`ThrustScaleEstimator` from the previous measured state to ``state``: the
+        guidance model (at the current scale) is flown with the commands flown in between, and its thrust
+        velocity increment is accumulated with the same RK4 weights; the new scale goes into the model
+        (``problem.thrust_model_scale``) used by the delay, cutoff and fallback predictions."""
+        last, self._last_measured = self._last_measured, state
+        estimator, adapter = self.thrust_estimator, self.problem
+        if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
+            return
+        x, t = adapter.state_vector(last), last.time
+        if adapter.dynamic_pressure(t, x) > estimator.q_gate_pa:
+            return
+        if self.command_at(t).thrust <= 0.0 and self.command_at(state.time).thrust <= 0.0:
+            return                                   # coasting (or cut off) at both ends: nothing to learn
+        # the commands jump where the plan computed from ``last`` took over (t_last + latency): RK4 steps
+        # end there, or the jump inside a step biases the prediction by ~1 % of a step's thrust increment
+        plan = self._active[0]
+        jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
+        breaks = [t] + sorted(j for j in jumps if t < j < state.time) + [state.time]
+        edges = []
+        for a, b in zip(breaks[:-1], breaks[1:]):
+            n = max(1, int(math.ceil((b - a) / estimator.step_s)))
+            edges += [(a + (b - a) * k / n, (b - a) / n) for k in range(n)]
+        thrust_dv = np.zeros(3)
+        for t, h in edges:
+            stages, slopes = [], []
+            for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
+                xs = x if not slopes else x + dt * h * slopes[-1]
+                # end stages one-sided: a command jump sits on the sub-interval's edges
+                ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
+                command = self.command_at(ts)
+                slopes.append(adapter.derivative(ts, xs, command.thrust, command.attitude))
+                stages.append(weight * adapter.thrust_acceleration(xs, command.thrust, command.attitude))
+            k1, k2, k3, k4 = slopes
+            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            thrust_dv += h / 6.0 * np.sum(stages, axis=0)
+            if adapter.dynamic_pressure(t + h, x) > estimator.q_gate_pa:
+                return
+        residual = np.asarray(state.velocity) - x[3:6]
+        adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
 
     def _predict(self, state: MeasuredState, t_target: float) -> MeasuredState:
         """Delay compensation: the state at ``t_target`` under the commands currently flown."""
@@ -340,10 +423,11 @@ class GuidanceEngine:
 
     def _record(self, t, status, solution, started, budget, *, solved: bool) -> None:
         wall = time.perf_counter() - started
+        on_clock = self._clock() - self._clock_started      # the budget's own clock (wall or thread CPU)
         solve_time = solution.solve_time_s if solution is not None else 0.0
         missed = bool(budget is not None and solved and (
-            wall > budget or (solution is not None and solution.status == SolveStatus.TIME_LIMIT)))
-        relaxation = self.problem.relaxation(solution) if solution is not None and solution.success else 0.0
+            on_clock > budget or (solution is not None and solution.status == SolveStatus.TIME_LIMIT)))
+        relaxation = self.problem.relaxation(solution) if solution is not None and solution.usable else 0.0
         self.records.append(ReplanRecord(
             time=float(t), status=CommandStatus(status),
             solver_status=solution.status.value if solution is not None else "NOT_SOLVED",

@@ -74,6 +74,7 @@ class GuidanceProblem:
     control_names: tuple[str, ...]          # controls exported in plan snapshots
     max_thrust: float
     horizon: str = "shrinking"              # "shrinking" (to insertion) or "receding" (fixed length)
+    thrust_model_scale: float = 1.0         # delivered/nominal thrust the predictions assume (engine estimate)
 
     # -- solve set-up ---------------------------------------------------------------------------------
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
@@ -125,6 +126,14 @@ class GuidanceProblem:
     def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
         """Guidance-model state rate (numpy) for delay compensation and cutoff prediction."""
         raise NotImplementedError
+
+    def thrust_acceleration(self, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        """The commanded (nominal) thrust's acceleration at state ``x`` [m/s²], for thrust estimation."""
+        raise NotImplementedError
+
+    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
+        """The guidance model's dynamic pressure [Pa] (0 for problems without an atmosphere)."""
+        return 0.0
 
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""

@@ -154,6 +154,11 @@ class Solution:
     def success(self) -> bool:
         return self.status.success
 
+    @property
+    def usable(self) -> bool:
+        """An optimum or a feasible iterate stopped at the soft deadline (:attr:`SolveStatus.usable`)."""
+        return self.status.usable
+
     def phase(self, name: str | None = None) -> PhaseSolution:
         """The phase called ``name`` (or the only phase)."""
         if name is None:

@@ -8,10 +8,18 @@ derivative functions (∇f, ∂g/∂x, ∇²L), is generated once by the cold in
 
 Per-solve limits use an IPOPT iteration callback (checked once per iteration), since IPOPT's own
 ``max_iter``/``max_wall_time`` cannot change after creation. A limit hit returns the current iterate
-with status MAX_ITER or TIME_LIMIT.
+with status MAX_ITER or TIME_LIMIT. The callback is not a cost worth removing: on the 24-point guidance
+NLP (316 variables) a Python callback receiving every iterate vector, one receiving nothing and none at
+all (IPOPT's ``max_wall_time`` instead) all measured 11.4 ms/iteration within 1 % (bench_core ``callback``).
+
+A **soft deadline** (``feasible_after``) lets a real-time solve end early with a usable plan: once that
+much wall time has passed, every iteration checks the iterate's constraint violation (scaled NLP,
+bounds included) and stops at the first one within ``feasibility_tol``, status FEASIBLE — a flyable,
+not yet optimal, trajectory instead of a TIME_LIMIT fallback at the hard limit.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -100,15 +108,36 @@ class _LimitCallback(ca.Callback):
         self._sizes = {"x": n_x, "f": 1, "g": n_g, "lam_x": n_x, "lam_g": n_g, "lam_p": n_p, "p": n_p}
         self.max_iter: int | None = None
         self.deadline: float | None = None
+        self.soft_deadline: float | None = None
+        self.feasibility_tol = 0.0
+        self.bounds = None
         self.calls = 0
         self.stop_reason: SolveStatus | None = None
+        self.last_violation = math.nan
+        self.clock = time.perf_counter
         self.construct("iteration_limits", {})
 
-    def reset(self, max_iter: int | None, max_wall_time: float | None) -> None:
+    def reset(self, max_iter: int | None, max_wall_time: float | None, feasible_after: float | None = None,
+              feasibility_tol: float = 1e-6, bounds=None, clock=time.perf_counter) -> None:
+        self.clock = clock
+        now = clock()
         self.max_iter = max_iter
-        self.deadline = None if max_wall_time is None else time.perf_counter() + max_wall_time
+        self.deadline = None if max_wall_time is None else now + max_wall_time
+        self.soft_deadline = None if feasible_after is None else now + feasible_after
+        self.feasibility_tol = feasibility_tol
+        self.bounds = bounds
         self.calls = 0
         self.stop_reason = None
+        self.last_violation = math.nan
+
+    def _violation(self, arg) -> float:
+        lbx, ubx, lbg, ubg = self.bounds
+        x = np.asarray(arg[0]).ravel()
+        g = np.asarray(arg[2]).ravel()
+        worst = float(np.max(np.maximum(lbx - x, x - ubx))) if x.size else 0.0
+        if g.size:
+            worst = max(worst, float(np.max(np.maximum(lbg - g, g - ubg))))
+        return max(worst, 0.0)
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -131,7 +160,14 @@ class _LimitCallback(ca.Callback):
         if self.max_iter is not None and self.calls - 1 >= self.max_iter:
             self.stop_reason = SolveStatus.MAX_ITER
             return [1]
-        if self.deadline is not None and time.perf_counter() >= self.deadline:
+        now = self.clock()
+        if self.soft_deadline is not None and now >= self.soft_deadline and self.calls > 1:
+            # past the soft deadline: the first iterate that meets the constraints is a flyable plan
+            self.last_violation = self._violation(arg)
+            if self.last_violation <= self.feasibility_tol:
+                self.stop_reason = SolveStatus.FEASIBLE
+                return [1]
+        if self.deadline is not None and now >= self.deadline:
             self.stop_reason = SolveStatus.TIME_LIMIT
             return [1]
         return [0]
@@ -245,13 +281,18 @@ class Solver:
     # ---- solving -------------------------------------------------------------------------------
     def solve(self, guess: Solution | Guess | None = None, *, warm: bool | None = None,
               max_iter: int | None = None, max_wall_time: float | None = None,
-              costates: bool = True) -> Solution:
+              feasible_after: float | None = None, feasibility_tol: float = 1e-6,
+              clock=None, costates: bool = True) -> Solution:
         """Solve with the current bounds/parameters.
 
         guess : None (the problem's own guess), a previous :class:`Solution` (same NLP: its raw
             primal and dual vectors are reused as they are; other mesh: resampled), or a :class:`Guess`.
         warm : use the warm-start instance with primal+dual values (default: whenever duals exist).
         max_iter, max_wall_time : per-solve limits (seconds, checked each iteration).
+        feasible_after, feasibility_tol : soft deadline [s]: after it, stop at the first iterate whose
+            scaled constraint violation (bounds included) is within ``feasibility_tol`` (status FEASIBLE).
+        clock : the clock both time limits are measured on (default ``time.perf_counter``, wall; a bench on a
+            shared machine may pass ``time.thread_time``).
         costates : compute costates with the closure step and the Hamiltonian (skip in tight loops).
         """
         tp = self.transcribed
@@ -267,7 +308,8 @@ class Solver:
         if use_warm:
             arguments.update(lam_x0=lam_x0, lam_g0=lam_g0)
         solver = self._warm if use_warm else self._cold
-        self._callback.reset(max_iter, max_wall_time)
+        self._callback.reset(max_iter, max_wall_time, feasible_after, feasibility_tol,
+                             (self.lbx, self.ubx, self.lbg, self.ubg), clock or time.perf_counter)
         started = time.perf_counter()
         result = solver(**arguments)
         elapsed = time.perf_counter() - started

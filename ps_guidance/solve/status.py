@@ -11,6 +11,7 @@ class SolveStatus(str, Enum):
     ACCEPTABLE = "ACCEPTABLE"      # Solved_To_Acceptable_Level: acceptable_tol met for acceptable_iter iterations
     MAX_ITER = "MAX_ITER"          # iteration limit (IPOPT's or the per-solve one)
     TIME_LIMIT = "TIME_LIMIT"      # wall-time limit (per-solve) or IPOPT's own time limits
+    FEASIBLE = "FEASIBLE"          # stopped at the per-solve soft deadline on a primal-feasible iterate (not optimal)
     INFEASIBLE = "INFEASIBLE"      # local infeasibility detected (the constraints cannot be met)
     FAILED = "FAILED"              # anything else: restoration failure, NaN/Inf, tiny steps, …
 
@@ -18,6 +19,12 @@ class SolveStatus(str, Enum):
     def success(self) -> bool:
         """A usable optimum: SOLVED or ACCEPTABLE."""
         return self in (SolveStatus.SOLVED, SolveStatus.ACCEPTABLE)
+
+    @property
+    def usable(self) -> bool:
+        """A plan that satisfies the constraints: an optimum, or a feasible iterate stopped at the soft
+        deadline (real-time guidance flies it rather than a stale plan)."""
+        return self.success or self is SolveStatus.FEASIBLE
 
 
 _IPOPT_STATUS = {

@@ -1,0 +1,64 @@
+"""Online estimation, inside guidance, of what it cannot know before flight: the delivered thrust.
+
+The guidance model flies nominal thrust; the vehicle delivers ``s · T_cmd`` with s unknown (±2 % in the
+dispersed flights). Between two measured states the velocity the model predicts under the commands
+flown differs from the measured one by about (s − ŝ) · Δv_T, where Δv_T = ∫ T_cmd X_body / m dt is the
+thrust's share of the model's velocity change and ŝ the scale the model already uses. Every such pair is
+one scalar least-squares sample ŝ + (Δv_Tᵀ r) / |Δv_T|²; they are averaged with weights |Δv_T|² (the
+velocity noise is the same for every sample) and exponential forgetting.
+
+Only what a flight computer has is used: the navigation states (position, velocity, mass) and the
+commands guidance itself issued. The aerodynamic force is the other unknown along the same axis (body +X
+is close to the wind axis), and Case IV's model aerodynamics are wrong by up to 2× (tabular truth
+against simplified guidance), so samples are taken only where the model's dynamic pressure stays below
+``q_gate_pa`` along the whole interval (5 Pa: at 50 Pa the Case IV drag mismatch still biased the
+estimate by +0.1 %): above ~80 km, i.e. the upper-stage burns whose cutoff the
+estimate serves. Density and wind are not estimated (no air-data measurement; see docs/realtime.md).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class ThrustScaleEstimator:
+    """Delivered / model thrust, from pairs of measured states (see the module docstring).
+
+    forgetting : weight kept by the past per sample (0.9: about the last 10 samples count).
+    q_gate_pa : samples only where the model's q stays below this along the interval.
+    min_thrust_dv : minimum |Δv_T| [m/s] of a sample (burning long enough for the scale to show).
+    max_interval_s : pairs further apart are not used (prediction error grows with the interval).
+    step_s : RK4 step of the prediction between the pair (exo-atmospheric, smooth: 0.25 s is accurate to
+        well below the navigation noise and costs a fifth of the 0.05 s delay-prediction step).
+    bounds : the estimate is clipped to this range (a plausibility guard against a bad sample).
+    """
+
+    forgetting: float = 0.9
+    q_gate_pa: float = 5.0
+    min_thrust_dv: float = 2.0
+    max_interval_s: float = 5.0
+    bounds: tuple[float, float] = (0.8, 1.2)
+    step_s: float = 0.25
+    scale: float = 1.0
+    weight: float = 0.0
+    weighted_sum: float = 0.0
+    samples: int = 0
+
+    def update(self, residual: np.ndarray, thrust_dv: np.ndarray, model_scale: float) -> float:
+        """One sample: ``residual`` = measured − predicted velocity at the end of the interval, with the
+        model flying ``model_scale`` · T_cmd; ``thrust_dv`` = ∫ T_cmd X_body / m dt along the prediction."""
+        power = float(thrust_dv @ thrust_dv)
+        if power < self.min_thrust_dv ** 2 or not np.all(np.isfinite(residual)):
+            return self.scale
+        sample = model_scale + float(thrust_dv @ residual) / power
+        self.weight = self.forgetting * self.weight + power
+        self.weighted_sum = self.forgetting * self.weighted_sum + power * sample
+        self.samples += 1
+        self.scale = float(np.clip(self.weighted_sum / self.weight, *self.bounds))
+        return self.scale
+
+
+__all__ = ["ThrustScaleEstimator"]

@@ -1,0 +1,37 @@
+"""The solver's soft deadline: past it, a solve stops at the first primal-feasible iterate (FEASIBLE)."""
+from __future__ import annotations
+
+import pytest
+
+from ps_guidance.problems import goddard_cops
+from ps_guidance.solve import SolveStatus, Solver
+from ps_guidance.transcription import transcribe
+
+
+@pytest.fixture(scope="module")
+def goddard_solver():
+    return Solver(transcribe(goddard_cops.setup(), points=20))
+
+
+def test_soft_deadline_stops_at_a_feasible_iterate_before_the_optimum(goddard_solver):
+    optimum = goddard_solver.solve()
+    assert optimum.status is SolveStatus.SOLVED
+    early = goddard_solver.solve(feasible_after=0.0, feasibility_tol=1e-6)
+    assert early.status is SolveStatus.FEASIBLE
+    assert early.usable and not early.success
+    # the callback judged feasibility on the iterate IPOPT returned: the same violation, bounds included
+    assert early.max_violation <= 1e-6
+    assert 1 <= early.iterations < optimum.iterations
+    # feasible but not optimal: no better than the optimum (maximisation)
+    assert early.objective <= optimum.objective + 1e-9
+
+
+def test_soft_deadline_never_reached_leaves_the_solve_alone(goddard_solver):
+    normal = goddard_solver.solve(feasible_after=60.0)
+    assert normal.status is SolveStatus.SOLVED
+
+
+def test_an_infeasible_iterate_is_not_accepted_and_the_hard_limit_still_applies(goddard_solver):
+    # tolerance no iterate can meet: the soft deadline never stops the solve, the hard limit does
+    timed = goddard_solver.solve(feasible_after=0.0, feasibility_tol=-1.0, max_iter=4)
+    assert timed.status is SolveStatus.MAX_ITER and not timed.usable
