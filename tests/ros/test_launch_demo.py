@@ -4,9 +4,12 @@ Three processes (recorder, guidance_node with the engine, sim_node with the Case
 Rea's Table 8.1 vehicle to the 400 km / 28 deg circular orbit. Targets are issue 5's for a Case IV-like
 mismatch (tabular aero in the truth, simplified in guidance):
 |dh| < 100 m, |dv| < 0.5 m/s, e < 1e-4, |di| < 0.001 deg, max q over the whole flight <= 1.01 x 15 kPa
-(sampled at every 0.02 s integration step, i.e. between nodes), and a final mass fraction no worse than
-0.5 % below the converged open-loop optimum of the same truth model (0.042591, our own solve: regression,
-see docs/realtime.md).
+(sampled at every 0.02 s integration step, i.e. between nodes). Mass: issue 5 asks for 0.5 % of the
+converged open-loop optimum of the same truth model, which is the long-coast optimum 0.043721 at t_f 2186 s
+(ps_guidance.flight.reference, docs/rea_problems.md "Table 8.1 local optima"); the shipped guidance flies a
+short-coast ascent (cutoff ~980 s, ~0.04241, -3 %), so that target is NOT met and this test only guards the
+short-coast regression: no worse than 0.5 % below 0.042591, the short-coast 3 x 20 open-loop solve that was
+the session-1 yardstick (docs/realtime.md "Mass yardstick").
 """
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ from ps_guidance.models import REA_TARGET_400KM_28DEG as TARGET  # noqa: E402
 
 TARGET_RADIUS_KM = 400.0                       # altitude of the circular target orbit (Table 8.1)
 TARGET_SPEED_KM_S = TARGET.speed / 1e3         # circular speed there, 7.67261 km/s
-OPEN_LOOP_OPTIMUM_TABULAR = 0.042591          # regression value, ps_guidance.flight.reference (3 x 20 nodes)
+SHORT_COAST_REGRESSION_TABULAR = 0.042591     # regression floor (see module docstring), not the optimum
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +45,7 @@ def test_closed_loop_ascent_over_dds_reaches_the_target_orbit(launch_run):
     assert s["eccentricity"] < 1e-4
     assert abs(s["inclination_deg"] - 28.0) < 1e-3
     assert s["max_q_pa"] <= 1.01 * 15_000.0
-    assert s["final_mass_fraction"] >= 0.995 * OPEN_LOOP_OPTIMUM_TABULAR
+    assert s["final_mass_fraction"] >= 0.995 * SHORT_COAST_REGRESSION_TABULAR
 
 
 def test_launch_bag_has_plans_diagnostics_and_a_report(launch_run, tmp_path):
