@@ -80,18 +80,6 @@ class SlewRecord:
     deadline_missed: bool = False
 
 
-def _translated_guess(solution, mesh, t0: float):
-    """``solution`` moved in time to start at ``t0``: same node values and dual densities (same mesh size)."""
-    from ps_guidance.solve import Guess, PhaseGuess
-
-    phase = solution.phases[0]
-    duration = float(phase.tf - phase.t0)
-    densities = dict(phase.dual_densities) if phase.dual_densities else None
-    return Guess(mesh, {phase.name: PhaseGuess(float(t0), float(t0) + duration, dict(phase.states),
-                                               dict(phase.controls), densities)},
-                 dict(solution.static_parameters), dict(solution.boundary_multipliers))
-
-
 class SlewEngine:
     """See the module docstring. ``initialize``/``replan``/``command_at``/``current_plan``/``records`` as the
     other engines, plus ``replan_wanted(t)`` (False in the terminal phase)."""
@@ -145,6 +133,7 @@ class SlewEngine:
 
     def replan(self, state: MeasuredState, wall_budget_s: float | None = None) -> PlanSnapshot:
         from ps_guidance.realtime.horizon import shifted_guess
+        from ps_guidance.solve import Guess
 
         started = time.perf_counter()
         t = float(state.time)
@@ -159,7 +148,7 @@ class SlewEngine:
         if self._engaged:
             guess = shifted_guess(good, mesh, {"slew": (t, max(float(good.phases[0].tf), t + self.min_duration_s))})
         else:                                   # the pre-flight optimum moved to the actual start
-            guess = _translated_guess(good, mesh, t)
+            guess = Guess.translated(good, mesh, float(t) - float(good.phases[0].t0))
         remaining = None if wall_budget_s is None else max(wall_budget_s - (time.perf_counter() - started), 1e-3)
         solution = solver.solve(guess, warm=True, max_wall_time=remaining, costates=False)
         if solution.success:

@@ -226,3 +226,13 @@ class Guess:
                 states={n: values[n] for n in phase.states}, controls={n: values[n] for n in phase.controls},
                 dual_densities=densities)
         return cls(mesh, phases, dict(solution.static_parameters), dict(solution.boundary_multipliers))
+
+    @classmethod
+    def translated(cls, solution: Solution, mesh, dt: float) -> "Guess":
+        """``solution`` moved in time by ``dt`` on its own mesh: the same node values, dual densities, static
+        parameters and boundary multipliers, every phase's t0 and tf shifted. The warm start of a problem whose
+        data depend on absolute time (e.g. a start epoch in a rotating field) re-posed at a later epoch."""
+        phases = {p.name: PhaseGuess(float(p.t0 + dt), float(p.tf + dt), dict(p.states), dict(p.controls),
+                                     dict(p.dual_densities) if p.dual_densities else None)
+                  for p in solution.phases}
+        return cls(mesh, phases, dict(solution.static_parameters), dict(solution.boundary_multipliers))

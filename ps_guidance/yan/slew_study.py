@@ -32,12 +32,7 @@ from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, tra
 
 def translated_guess(solution: Solution, mesh, t0: float) -> Guess:
     """``solution`` moved to start at ``t0``: same node values and dual densities, same duration."""
-    phase = solution.phases[0]
-    duration = phase.tf - phase.t0
-    return Guess(mesh, {phase.name: PhaseGuess(float(t0), float(t0 + duration), dict(phase.states),
-                                               dict(phase.controls),
-                                               dict(phase.dual_densities) if phase.dual_densities else None)},
-                 dict(solution.static_parameters), dict(solution.boundary_multipliers))
+    return Guess.translated(solution, mesh, float(t0) - float(solution.phases[0].t0))
 
 
 def slew_structure(solution: Solution) -> dict:
