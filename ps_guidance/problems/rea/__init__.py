@@ -30,6 +30,8 @@ REA_ENTRIES: tuple = (
     ProblemEntry("rea_ascent_two_stage", _P + "ascent_two_stage", (("stage1", 20), ("stage2", 30)), second_order=True),
     ProblemEntry("rea_ascent_two_stage_k1", _P + "ascent_two_stage_k1", (("stage1", 20), ("stage2", 30)),
                  second_order=True),
+    ProblemEntry("rea_ascent_two_stage_k1_coast", _P + "ascent_two_stage_coast",
+                 (("stage1", 20), ("burn1", 20), ("glide", 8), ("burn2", 10))),
 )
 
 REA_BY_NAME = {entry.name: entry for entry in REA_ENTRIES}

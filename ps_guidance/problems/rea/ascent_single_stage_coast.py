@@ -72,30 +72,39 @@ REFERENCE_SOURCE = _single.REFERENCE_SOURCE + " (single 20-node phase; this is o
 OBJECTIVE_LABEL = "m_f/m_o"
 
 
-def _states(phase, start):
-    vehicle, planet = MISSION.vehicle, MISSION.vehicle.planet
+def _states(phase, start, *, mission=None, stage: int = 0, stacked_start: bool | None = None):
+    """R, V, m of a phase of ``mission`` (default :data:`MISSION`) flying on ``stage``'s mass bounds; R, V
+    fixed to ``start`` if given; ``stacked_start``: the first node's mass is the stage's stacked mass (default:
+    when ``start`` is given; a later stage's first phase sets it to True: the staging mass jump)."""
+    mission = MISSION if mission is None else mission
+    vehicle, planet = mission.vehicle, mission.vehicle.planet
+    stacked_start = start is not None if stacked_start is None else stacked_start
     for k, axis in enumerate("xyz"):
         phase.add_state(f"r{axis}", units="m", initial=None if start is None else float(start.position[k]),
                         scale=planet.radius)
     for k, axis in enumerate("xyz"):
         phase.add_state(f"v{axis}", units="m/s", initial=None if start is None else float(start.velocity[k]),
                         scale=_ascent3d.V_UNIT)
-    m_low, m_high = vehicle.stage_mass_bounds(0)
-    phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if start is not None else None,
+    m_low, m_high = vehicle.stage_mass_bounds(stage)
+    phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if stacked_start else None,
                     scale=vehicle.initial_mass)
     for axis in "xyz":
         phase.declare_second_order(f"r{axis}", f"v{axis}")
 
 
 def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_limits, fix_roll,
-                min_thrust_acceleration, min_duration, max_thrust_acceleration=None):
-    vehicle, planet = MISSION.vehicle, MISSION.vehicle.planet
+                min_thrust_acceleration, min_duration, max_thrust_acceleration=None, mission=None, stage: int = 0,
+                stacked_start: bool | None = None):
+    """One LGL phase of the 3-D ascent of ``mission`` (default :data:`MISSION`) on ``stage``'s mass bounds
+    (see :func:`_states`); ``first``: lift-off state and controls fixed (eq. 6.51)."""
+    mission = MISSION if mission is None else mission
+    vehicle, planet = mission.vehicle, mission.vehicle.planet
     t_max, v_exit = vehicle.max_thrust, vehicle.exhaust_velocity
-    start = launch_initial_state(MISSION.launch_site, planet)
-    liftoff = _ascent3d.liftoff_controls(MISSION) if first else {}
+    start = launch_initial_state(mission.launch_site, planet)
+    liftoff = _ascent3d.liftoff_controls(mission) if first else {}
     phase = problem.add_phase(Phase(name, t0=t0, tf=tf, time_units="s", time_scale=1000.0,
                                     min_duration=min_duration))
-    _states(phase, start if first else None)
+    _states(phase, start if first else None, mission=mission, stage=stage, stacked_start=stacked_start)
     phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, initial=liftoff.get("T"),
                       description="thrust along body +X")
     for c in ("qx", "qy", "qz", "qw"):
@@ -122,11 +131,11 @@ def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_
                                   lambda t, x, u, p: u.T - max_thrust_acceleration * x.m, upper=0.0,
                                   units="N", scale=max_thrust_acceleration * vehicle.initial_mass)
     if fix_roll:
-        _ascent3d.add_roll_constraint(phase, MISSION)
+        _ascent3d.add_roll_constraint(phase, mission)
     if path_limits:
         phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
-                                  upper=MISSION.limits.max_dynamic_pressure, units="Pa")
-        a_max = MISSION.limits.max_sensed_acceleration_g * STANDARD_GRAVITY
+                                  upper=mission.limits.max_dynamic_pressure, units="Pa")
+        a_max = mission.limits.max_sensed_acceleration_g * STANDARD_GRAVITY
         phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
                                   lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)), upper=a_max ** 2,
                                   units="m^2/s^4")
@@ -213,12 +222,12 @@ def coast_samples(solution, count: int = 60):
     return np.array(t), np.array(rs), np.array(vs)
 
 
-def _add_coast(problem, *, tf_max, min_altitude):
+def _add_coast(problem, *, tf_max, min_altitude, mission=None):
     """The exo-atmospheric coast between ``glide`` and ``burn2``: mass continuous, times ordered, R and V of
     burn 2's first node = the Kepler arc from the end of the glide with ΔE = ``COAST_PARAMETER`` and its time
     of flight, both ends above ``min_altitude`` (drag neglected on the arc: :func:`coast_drag_check`)."""
     import casadi as ca
-    planet = MISSION.vehicle.planet
+    planet = (MISSION if mission is None else mission).vehicle.planet
     mu = planet.mu
     problem.add_static_parameter(COAST_PARAMETER, units="rad", lower=0.0, upper=2.0 * math.pi, scale=1.0,
                                  guess=1.0, description="eccentric-anomaly change over the coast")
@@ -296,7 +305,15 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
                 aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll,
                 min_thrust_acceleration=floors[1] * STANDARD_GRAVITY, min_duration=MIN_PHASE_S)
     _add_coast(problem, tf_max=tf_max, min_altitude=coast_min_altitude)
-    target = MISSION.target
+    _add_orbit_insertion(problem)
+    return problem
+
+
+def _add_orbit_insertion(problem, *, mission=None, last: str = "burn2") -> None:
+    """The terminal rows eqs. 6.30–6.37 of ``mission``'s target (default :data:`MISSION`) at the end of phase
+    ``last`` and the objective, maximise its final mass over the lift-off mass."""
+    mission = MISSION if mission is None else mission
+    target = mission.target
     scales = (target.radius ** 2, target.speed ** 2, target.radius * target.speed, target.radius * target.speed)
     labels = ("burnout radius |R|^2 = R_f^2", "burnout speed |V|^2 = V_f^2",
               "burnout flight-path angle R.V = R_f V_f sin(gamma_f)",
@@ -304,11 +321,10 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
     for k, (label, scale) in enumerate(zip(labels, scales)):
         problem.add_boundary_constraint(
             label, (lambda k, scale: lambda ev: terminal_constraint_residuals(
-                ev["burn2"].final.rx, ev["burn2"].final.ry, ev["burn2"].final.rz, ev["burn2"].final.vx,
-                ev["burn2"].final.vy, ev["burn2"].final.vz, target)[k] / scale)(k, scale), equals=0.0, scale=1.0)
-    m0 = MISSION.vehicle.initial_mass
-    problem.mayer(lambda ev: ev["burn2"].final.m / m0)
-    return problem
+                ev[last].final.rx, ev[last].final.ry, ev[last].final.rz, ev[last].final.vx,
+                ev[last].final.vy, ev[last].final.vz, target)[k] / scale)(k, scale), equals=0.0, scale=1.0)
+    m0 = mission.vehicle.initial_mass
+    problem.mayer(lambda ev: ev[last].final.m / m0)
 
 
 def fix_coast_duration(solver, duration_s: float | None) -> None:
@@ -471,16 +487,18 @@ def coast_continuation(solver, problem, plan, durations, *, max_iter: int = 1500
     return out
 
 
-def phase_summary(solution) -> dict:
+def phase_summary(solution, *, mission=None) -> dict:
     """Figures of a burn–coast–burn solution: mass fraction, t_f, engine cut-off and ignition times, coast
     (ignition − cut-off; glide and Kepler parts) and burn-2 lengths, the coast's sweep in orbit angle
     (180° = half an orbit); the osculating orbit at the start of the Kepler coast (altitude, flight-path
     angle, perigee/apogee altitudes, half its period); the smallest slack of the burn thrust floors (T/m −
     a_min in g0; > 0: the floor does not bind) and the propellant the glide uses; and the **patched-conic
     check**: the impulsive Δv that circularises that orbit at its apogee and the mass fraction it would
-    leave, m·exp(−Δv/V_exit)/m_o, against the finite insertion burn."""
+    leave, m·exp(−Δv/V_exit)/m_o, against the finite insertion burn. ``mission``: the vehicle flown (default
+    :data:`MISSION`; a multi-stage one flies these three phases as its last stage)."""
     b1, gl, b2 = (solution.phase(n) for n in PHASES)
-    vehicle, planet = MISSION.vehicle, MISSION.vehicle.planet
+    vehicle = (MISSION if mission is None else mission).vehicle
+    planet = vehicle.planet
     mu, m0 = planet.mu, vehicle.initial_mass
     r0, v0 = kepler_start(solution)
     m_coast = float(gl.final()["m"])
