@@ -12,8 +12,10 @@ object instead (keys: the fields of :class:`ps_guidance.flight.report.FlightRepo
 final_altitude_km, final_speed_km_s, eccentricity, inclination_deg, final_mass_fraction,
 trim_mass_fraction, final_time_s, max_q_pa, max_sensed_accel_g, cycles, solve_time_median_s,
 solve_time_p99_s, deadline_misses, status_counts). Progress goes to stderr.
-``--reference`` also solves the converged open-loop optimum of the truth model (adds
-``reference_mass_fraction`` and ``mass_fraction_vs_reference_pct``).
+``--reference`` also solves the converged open-loop optima of the truth model (flight/reference.py): the
+best trajectory with the flight's own t_f (``basin_optimum``; adds ``reference_mass_fraction`` and
+``mass_fraction_vs_reference_pct``) and the best one at any t_f (``long_coast_optimum``; adds
+``best_mass_fraction``, ``best_final_time_s`` and ``mass_fraction_vs_best_pct``). Launch cases only.
 """
 from __future__ import annotations
 
@@ -73,7 +75,7 @@ def run_fly(args) -> int:
         print(f"unknown flight {args.case!r}; known: {', '.join(flight_names())}", file=sys.stderr)
         return 2
     from ps_guidance.flight import case_named, fly, format_table, report_of
-    from ps_guidance.flight.reference import converged_optimum
+    from ps_guidance.flight.reference import basin_optimum, long_coast_optimum
 
     try:
         case = case_named(args.case, args.seed)
@@ -83,7 +85,10 @@ def run_fly(args) -> int:
     print(f"flying {case.name}: {case.description}", file=sys.stderr, flush=True)
     result = fly(case, progress=True)
     report = report_of(result)
-    reference = converged_optimum(case.truth_aero).mass_fraction if args.reference else None
+    reference = best = None
+    if args.reference:
+        reference = basin_optimum(case.truth_aero, report.final_time_s).mass_fraction
+        best = long_coast_optimum(case.truth_aero)
     if args.plot:
         plot_flight(result, args.plot)
     if args.json:
@@ -91,11 +96,17 @@ def run_fly(args) -> int:
         if reference is not None:
             record["reference_mass_fraction"] = reference
             record["mass_fraction_vs_reference_pct"] = 100.0 * (report.final_mass_fraction / reference - 1.0)
+            record["best_mass_fraction"] = best.mass_fraction
+            record["best_final_time_s"] = best.final_time_s
+            record["mass_fraction_vs_best_pct"] = 100.0 * (report.final_mass_fraction / best.mass_fraction - 1.0)
         if args.plot:
             record["plot"] = args.plot
         print(json.dumps(record))
     else:
         print(format_table(report, reference))
+        if best is not None:
+            print(f"mass fraction vs the best open-loop optimum ({best.mass_fraction:.6f} at t_f "
+                  f"{best.final_time_s:.0f} s): {100 * (report.final_mass_fraction / best.mass_fraction - 1):+.3f} %")
     return 0
 
 
