@@ -77,18 +77,32 @@ def test_pendulum_ekf_filters_the_eq_2_101_measurement_errors():
     assert np.sqrt(np.mean(filtered[:, 2] ** 2)) < 0.5 * np.sqrt(np.mean(raw[:, 2] ** 2))       # pendulum angle
 
 
-def test_slew_engine_replans_from_the_measured_state_and_cuts_off_at_the_planned_end():
-    from ps_guidance.ros.yan_laws import SlewEngine, SlewLaw
+FLIGHT_MESH_OPTIMUM_S = 232.80      # 4 x 8 points, controls free to jump at the knots, t0 = t0* (docs/yan.md)
 
-    engine = SlewEngine(32, terminal_s=40.0)
-    preflight = engine.initialize()
+
+@pytest.fixture(scope="module")
+def slew_engine():
+    """One built engine after its pre-flight plan (the NLP build and pre-flight solve cost ~3 s)."""
+    from ps_guidance.ros.yan_laws import SlewEngine
+
+    engine = SlewEngine(32, terminal_s=40.0, latency_s=0.0)
+    engine.initialize()
+    return engine
+
+
+def test_slew_engine_replans_from_the_measured_state_and_cuts_off_at_the_planned_end(slew_engine):
+    from ps_guidance.ros.yan_laws import SlewLaw
+
+    engine = slew_engine
     optimum = engine.optimum_figures["slew_time_s"]
-    assert preflight.status == CommandStatus.OK and optimum == pytest.approx(231.41, abs=0.05)
+    assert optimum == pytest.approx(231.41, abs=0.05)                  # the free-t0 32-point benchmark
+    assert engine.optimum_figures["flight_mesh_slew_time_s"] == pytest.approx(FLIGHT_MESH_OPTIMUM_S, abs=0.05)
+    assert engine.current_plan.snapshot.times.size == 32
     scenario = YanNpsat1Slew(start_time_s=engine.optimum_figures["start_s"])
     t, x = scenario.start_time_s, scenario.initial_state()
     engine.replan(_measured(scenario, t, x, 1), 30.0)
-    assert engine.records[-1].status == CommandStatus.OK
-    assert engine.current_plan.cutoff_time - t == pytest.approx(optimum, abs=1e-3)    # the optimum, moved
+    assert engine.records[-1].status == CommandStatus.OK and engine.records[-1].latency_s == 0.0
+    assert engine.current_plan.cutoff_time - t == pytest.approx(FLIGHT_MESH_OPTIMUM_S, abs=0.05)
     law = SlewLaw(engine)
     previous = None
     for k in range(10):                             # fly 10 s of the plan, then re-plan from the truth
@@ -101,11 +115,73 @@ def test_slew_engine_replans_from_the_measured_state_and_cuts_off_at_the_planned
         for i in range(10):
             x = rk4_step(scenario.derivative, t + 0.1 * i, x, m, 0.1)
         t += 1.0
+    assert law.hold_s == pytest.approx(1.0)
     snapshot = engine.replan(_measured(scenario, t, x, 12), 30.0)
     assert snapshot.status == CommandStatus.OK and snapshot.times[0] == pytest.approx(t)
-    assert engine.current_plan.cutoff_time - scenario.start_time_s == pytest.approx(optimum, rel=0.05)
+    assert engine.current_plan.cutoff_time - scenario.start_time_s == pytest.approx(FLIGHT_MESH_OPTIMUM_S, rel=0.02)
     tf = engine.current_plan.cutoff_time
     assert engine.replan_wanted(tf - 41.0) and not engine.replan_wanted(tf - 39.0)
     end = engine.command_at(tf)
     assert end.status == CommandStatus.CUTOFF and all(v == 0.0 for v in end.controls.values())
     assert end.cutoff_time == tf and math.isfinite(end.cutoff_time)
+
+
+def test_slew_command_is_the_plan_mean_over_the_actuator_hold(slew_engine):
+    engine = slew_engine
+    phase = engine.current_plan.solution.phases[0]
+    t = float(phase.t0) + 20.0
+    grid = np.linspace(t, t + 1.0, 2001)
+    mean = [np.mean(np.interp(grid, phase.time, phase.controls[n])) for n in engine.slew.CONTROL_NAMES]
+    held = engine.command_at(t, hold_s=1.0)
+    np.testing.assert_allclose([held.controls[k] for k in DIPOLE_KEYS], mean, atol=1e-3)
+    point = engine.command_at(t)
+    assert [point.controls[k] for k in DIPOLE_KEYS] == pytest.approx(
+        [float(np.interp(t, phase.time, phase.controls[n])) for n in engine.slew.CONTROL_NAMES])
+
+
+def test_slew_delay_compensation_plans_from_the_state_predicted_across_the_measured_latency():
+    """While a re-plan runs the node keeps answering states from the plan in force; the engine measures that
+    mission time and predicts the next re-plan's start state across it with the flown dipoles."""
+    from ps_guidance.ros.yan_laws import SlewEngine
+
+    engine = SlewEngine(32, terminal_s=40.0)                        # latency_s="measured"
+    engine.initialize()
+    scenario = YanNpsat1Slew(start_time_s=engine.optimum_figures["start_s"])
+    t, x = scenario.start_time_s, scenario.initial_state()
+    solve = engine.solver.solve
+
+    def solve_while_states_arrive(*args, **kwargs):
+        engine.command_at(t + 3.0)                                   # states answered during the solve
+        return solve(*args, **kwargs)
+
+    engine.solver.solve = solve_while_states_arrive
+    engine.replan(_measured(scenario, t, x, 1), 30.0)
+    first = engine.current_plan
+    assert engine.records[-1].latency_s == 0.0 and engine.records[-1].measured_latency_s == pytest.approx(3.0)
+    assert engine.expected_latency_s() == pytest.approx(3.0)
+    for i in range(100):                                             # 10 s on the truth with the plan's dipoles
+        m = engine._dipoles_at(t + 0.1 * i, hold_s=0.1)
+        x = rk4_step(scenario.derivative, t + 0.1 * i, x, m, 0.1)
+    t += 10.0
+    engine.replan(_measured(scenario, t, x, 11), 30.0)
+    second = engine.current_plan
+    assert engine.records[-1].status == CommandStatus.OK and engine.records[-1].latency_s == pytest.approx(3.0)
+    assert second.t0 == pytest.approx(t + 3.0)
+    # the plan starts from the state the truth reaches under the flown dipoles (the old plan until t0)
+    truth = x.copy()
+    for i in range(300):
+        m = engine._dipoles_at(t + 0.01 * i, first)
+        truth = rk4_step(scenario.derivative, t + 0.01 * i, truth, m, 0.01)
+    start = np.array([second.solution.phases[0].states[n][0] for n in engine.slew.STATE_NAMES])
+    np.testing.assert_allclose(start[:3], truth[:3], atol=1e-7)
+    np.testing.assert_allclose(start[3:], truth[3:] / np.linalg.norm(truth[3:]), atol=1e-6)
+    assert np.linalg.norm(start[:3] - x[:3]) > 1e-5                 # the prediction moved it
+    # until the new plan starts, the vehicle flies the previous one
+    assert engine.command_at(t + 1.0).plan_id == first.plan_id and engine.command_at(t + 3.5).plan_id == second.plan_id
+
+
+def test_slew_engine_rejects_a_bad_latency_setting():
+    from ps_guidance.ros.yan_laws import SlewEngine
+
+    with pytest.raises(ValueError, match="latency_s"):
+        SlewEngine(latency_s=-1.0)
