@@ -36,7 +36,7 @@ guidance_node:
     pendulum_inner_delay_s: 0.0
     # pendulum: with delays, plan from the state predicted across them (Yan Fig. 2.2) instead of flying the late result
     pendulum_delay_compensation: true
-    # npsat1_slew: LGL points of the shrinking-horizon slew NLP
+    # npsat1_slew: LGL points of the shrinking-horizon slew NLP, a multiple of 8 (4 segments x N/4)
     slew_points: 32
     # npsat1_slew: stop re-planning when the plan ends within this and fly it to its end (the NLP's minimum duration is 30 s) [s]
     slew_terminal_s: 40.0

@@ -84,7 +84,7 @@ GUIDANCE_PARAMETERS = (
                   "state it answers (Eq. 2.104: 0.012 s; the simulator's actuation_delay_s)", "s", 0.0, 1.0),
     ParameterSpec("pendulum_delay_compensation", bool, True, "pendulum: with delays, plan from the state "
                   "predicted across them (Yan Fig. 2.2) instead of flying the late result"),
-    ParameterSpec("slew_points", int, 32, "npsat1_slew: LGL points of the shrinking-horizon slew NLP", "", 8, 64),
+    ParameterSpec("slew_points", int, 32, "npsat1_slew: LGL points of the shrinking-horizon slew NLP, a multiple of 8 (4 segments x N/4)", "", 8, 64),
     ParameterSpec("slew_terminal_s", float, 40.0, "npsat1_slew: stop re-planning when the plan ends within this "
                   "and fly it to its end (the NLP's minimum duration is 30 s)", "s", 30.0, 600.0),
     ParameterSpec("magnetic_case", int, 1, "magnetic: inertia case of the guidance model (1: 5, 5.1, 2; "
@@ -286,9 +286,9 @@ def main(args: list[str] | None = None) -> int:
 
                 self.engine = SlewEngine(self.params["slew_points"], self.params["slew_terminal_s"])
                 # 10 s: the plan's dipoles switch ~9 times in 231 s (each axis stays >= ~45 s on a bound), so
-                # every arc is corrected >= 4 times, while a warm re-solve takes 0.1-8 s (median ~1.4 s, so it
-                # fits the period in real time too). Measured offline with this truth: 10 s -> 247 s slew, 0.57
-                # deg short at the end; 20 s -> 258 s, 0.75 deg (the 32-point plan drifts between re-plans).
+                # every arc is corrected >= 4 times, while a warm re-solve on the 4 x 8 real-time NLP takes
+                # 0.1-1.8 s (median 0.14 s, so it fits the period in real time too). Measured over DDS in
+                # lockstep: 235.2 s slew, 0.13 deg short at the end (the old 32-point NLP: 247 s, 0.57 deg).
                 self.period = self.params["guidance_period_s"] or 10.0
                 self.budget = self.params["solve_budget_s"] or 10.0
                 self.get_logger().info(f"pre-flight: NPSAT1 free-t0 slew optimum ({self.params['slew_points']} "
