@@ -431,26 +431,30 @@ def build_solver(points=None, *, segments=1, setup_kwargs=None, second_order: bo
 
 
 def solve_from(solver, problem, plan, *, coast_duration: float | None = None, max_iter: int = 3000,
-               attempts: int = 3, history=None, label: str = "", verbose: bool = False):
+               attempts: int = 3, history=None, label: str = "", verbose: bool = False,
+               guess_builder=None, phases: tuple = PHASES, formulation: str = "burn-coast-burn"):
     """Solve ``solver`` from ``plan`` (any phase structure), feeding an unconverged result back as its own
-    guess (Rea Ch. 7.2 step 4). ``coast_duration``: fix the coast (continuation) or None (free)."""
+    guess (Rea Ch. 7.2 step 4). ``coast_duration``: fix the coast (continuation) or None (free).
+    ``guess_builder``/``phases``/``formulation``: another chain built on this coast (the two-stage one in
+    :mod:`.ascent_two_stage_coast`) passes its own guess function, phase names and history label."""
     from ps_guidance.problems.rea.guess import StageRecord
+    guess_builder = guess_builder or guess_from_plan
     fix_coast_duration(solver, coast_duration)
     mesh = solver.transcribed.mesh
-    guess = guess_from_plan(problem, mesh, plan,
-                            coast_duration=coast_duration if len(plan.phases) == len(PHASES) else None)
+    guess = guess_builder(problem, mesh, plan,
+                          coast_duration=coast_duration if len(plan.phases) == len(phases) else None)
     solution = None
     for attempt in range(attempts):
         solution = solver.solve(guess, max_iter=max_iter)
         if history is not None:
-            history.append(StageRecord(f"burn-coast-burn {mesh.describe()} {label} try {attempt + 1}",
+            history.append(StageRecord(f"{formulation} {mesh.describe()} {label} try {attempt + 1}",
                                        solution.status.value, solution.objective, solution.iterations,
                                        solution.solve_time_s))
         if verbose:
             print(f"  {mesh.describe()} {label} try {attempt + 1}: {solution.summary()}", flush=True)
         if solution.success:
             break
-        guess = guess_from_plan(problem, mesh, solution)
+        guess = guess_builder(problem, mesh, solution)
     return solution
 
 

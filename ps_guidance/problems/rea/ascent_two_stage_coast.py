@@ -198,24 +198,9 @@ def solve_from(solver, problem, plan, *, coast_duration: float | None = None, ma
                attempts: int = 3, history=None, label: str = "", verbose: bool = False):
     """Solve ``solver`` from ``plan`` (two-phase seed or this problem's), feeding an unconverged result back as
     its own guess (Rea Ch. 7.2 step 4). ``coast_duration``: hold the coast, or None (free)."""
-    from ps_guidance.problems.rea.guess import StageRecord
-    _bcb.fix_coast_duration(solver, coast_duration)
-    mesh = solver.transcribed.mesh
-    guess = guess_from_plan(problem, mesh, plan,
-                            coast_duration=coast_duration if len(plan.phases) == len(PHASES) else None)
-    solution = None
-    for attempt in range(attempts):
-        solution = solver.solve(guess, max_iter=max_iter)
-        if history is not None:
-            history.append(StageRecord(f"stage 1 + burn-coast-burn {mesh.describe()} {label} try {attempt + 1}",
-                                       solution.status.value, solution.objective, solution.iterations,
-                                       solution.solve_time_s))
-        if verbose:
-            print(f"  {mesh.describe()} {label} try {attempt + 1}: {solution.summary()}", flush=True)
-        if solution.success:
-            break
-        guess = guess_from_plan(problem, mesh, solution)
-    return solution
+    return _bcb.solve_from(solver, problem, plan, coast_duration=coast_duration, max_iter=max_iter,
+                           attempts=attempts, history=history, label=label, verbose=verbose,
+                           guess_builder=guess_from_plan, phases=PHASES, formulation="stage 1 + burn-coast-burn")
 
 
 def cold_start(points=None, *, segments=1, second_order: bool = False, continuous_controls: bool = True,
