@@ -371,15 +371,13 @@ def _plan_times(plan):
                                    "burn2": (single, t2, single.tf)}
 
 
-def guess_from_plan(problem, mesh, plan, *, coast_duration: float | None = None) -> Guess:
-    """A seed plan (single-phase or burn–coast–burn, see :func:`_plan_times`) interpolated onto ``mesh``
-    (primal only), the coast's ΔE from Kepler's equation. ``coast_duration`` sets the coast (ignition −
-    cut-off) to that length by shifting burn 2 in time: the continuation step."""
-    t1, tg, t2, tf, sources = _plan_times(plan)
-    shift = 0.0 if coast_duration is None else max(t1 + coast_duration, tg + MIN_PHASE_S) - t2
-    t_max = MISSION.vehicle.max_thrust
+def seed_phase_guesses(mesh, sources, names, *, shift: float, max_thrust: float,
+                       min_thrust_acceleration_g: float = MIN_THRUST_ACCELERATION_G) -> dict:
+    """Per-phase primal guesses from seed pieces ``sources[name] = (source phase, t_a, t_b)`` on ``mesh``:
+    unit quaternions, the burns' thrust clipped to [floor, T_max], the glide's engine at half its trickle,
+    ``burn2`` moved by ``shift`` seconds (the coast continuation)."""
     phases = {}
-    for name in PHASES:
+    for name in names:
         source, a, b = sources[name]
         v = source.interpolate(a + (b - a) * mesh[name].collocation_fractions)
         states = {n: np.asarray(v[n], dtype=float) for n in _ascent3d.STATES}
@@ -390,10 +388,21 @@ def guess_from_plan(problem, mesh, plan, *, coast_duration: float | None = None)
         if name == "glide":
             controls["T"] = 0.5 * GLIDE_MAX_THRUST_ACCELERATION_G * STANDARD_GRAVITY * states["m"]
         else:
-            floor = MIN_THRUST_ACCELERATION_G * STANDARD_GRAVITY * states["m"]
-            controls["T"] = np.clip(controls["T"], np.minimum(floor, t_max), t_max)
+            floor = min_thrust_acceleration_g * STANDARD_GRAVITY * states["m"]
+            controls["T"] = np.clip(controls["T"], np.minimum(floor, max_thrust), max_thrust)
         offset = shift if name == "burn2" else 0.0
         phases[name] = PhaseGuess(a + offset, b + offset, states, controls)
+    return phases
+
+
+def guess_from_plan(problem, mesh, plan, *, coast_duration: float | None = None) -> Guess:
+    """A seed plan (single-phase or burn–coast–burn, see :func:`_plan_times`) interpolated onto ``mesh``
+    (primal only), the coast's ΔE from Kepler's equation. ``coast_duration`` sets the coast (ignition −
+    cut-off) to that length by shifting burn 2 in time: the continuation step."""
+    t1, tg, t2, tf, sources = _plan_times(plan)
+    shift = 0.0 if coast_duration is None else max(t1 + coast_duration, tg + MIN_PHASE_S) - t2
+    t_max = MISSION.vehicle.max_thrust
+    phases = seed_phase_guesses(mesh, sources, PHASES, shift=shift, max_thrust=t_max)
     start = sources["glide"][0].interpolate(np.array([tg]))
     r0 = np.array([float(np.ravel(start[f"r{a}"])[0]) for a in "xyz"])
     v0 = np.array([float(np.ravel(start[f"v{a}"])[0]) for a in "xyz"])

@@ -39,7 +39,7 @@ from ps_guidance.problems.rea import _ascent3d
 from ps_guidance.problems.rea import ascent_single_stage_coast as _bcb
 from ps_guidance.problems.rea import ascent_two_stage as _printed
 from ps_guidance.problems.rea import ascent_two_stage_k1 as _k1
-from ps_guidance.solve import Guess, PhaseGuess
+from ps_guidance.solve import Guess
 
 NAME = "rea_ascent_two_stage_k1_coast"
 DESCRIPTION = ("Rea Ch. 7 two-stage 3-D ascent, closure reading (Isp 331 s), stage 2 burn-coast-burn with free "
@@ -139,22 +139,8 @@ def guess_from_plan(problem, mesh, plan, *, coast_duration: float | None = None)
     _, t1, tg, t2, sources = _plan_times(plan)
     shift = 0.0 if coast_duration is None else max(t1 + coast_duration, tg + _bcb.MIN_PHASE_S) - t2
     vehicle = MISSION.vehicle
-    phases = {}
-    for name in PHASES:
-        source, a, b = sources[name]
-        v = source.interpolate(a + (b - a) * mesh[name].collocation_fractions)
-        states = {n: np.asarray(v[n], dtype=float) for n in _ascent3d.STATES}
-        controls = {n: np.asarray(v[n], dtype=float) for n in _ascent3d.CONTROLS}
-        q = np.vstack([controls[c] for c in ("qx", "qy", "qz", "qw")])
-        q /= np.linalg.norm(q, axis=0)
-        controls.update({c: q[i] for i, c in enumerate(("qx", "qy", "qz", "qw"))})
-        if name == "glide":
-            controls["T"] = 0.5 * _bcb.GLIDE_MAX_THRUST_ACCELERATION_G * STANDARD_GRAVITY * states["m"]
-        else:
-            floor = MIN_THRUST_ACCELERATION_G * STANDARD_GRAVITY * states["m"]
-            controls["T"] = np.clip(controls["T"], np.minimum(floor, vehicle.max_thrust), vehicle.max_thrust)
-        offset = shift if name == "burn2" else 0.0
-        phases[name] = PhaseGuess(a + offset, b + offset, states, controls)
+    phases = _bcb.seed_phase_guesses(mesh, sources, PHASES, shift=shift, max_thrust=vehicle.max_thrust,
+                                     min_thrust_acceleration_g=MIN_THRUST_ACCELERATION_G)
     start = sources["glide"][0].interpolate(np.array([tg]))
     r0 = np.array([float(np.ravel(start[f"r{a}"])[0]) for a in "xyz"])
     v0 = np.array([float(np.ravel(start[f"v{a}"])[0]) for a in "xyz"])
