@@ -1,7 +1,10 @@
 """Shared helpers for the DDS integration tests: real processes, bounded waits."""
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 import time
 from contextlib import contextmanager
 
@@ -10,6 +13,16 @@ from ps_guidance.ros.processes import ManagedProcess, loopback_environment, pyth
 
 def node_env() -> dict[str, str]:
     return loopback_environment(int(os.environ["ROS_DOMAIN_ID"]))
+
+
+def demo_summary(case: str, bag, *options: str, timeout_s: float = 120.0, wall_timeout_s: float = 240.0) -> dict:
+    """Run ``ps-guidance demo --case CASE --json`` as a real process tree (loopback DDS, this test's domain),
+    bounded by the demo's own ``--timeout`` and a wall limit on the process; the JSON summary it printed last."""
+    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", case, "--json",
+                          "--bag", str(bag), "--timeout", f"{timeout_s:g}", *options],
+                         env=node_env(), capture_output=True, text=True, timeout=wall_timeout_s)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 @contextmanager

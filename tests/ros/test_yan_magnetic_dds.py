@@ -8,15 +8,12 @@ PS law from the measured state, so the flown attitudes equal the offline recedin
 """
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from sim_node.scenarios import DIPOLE_KEYS
-from tests.ros.helpers import node_env
+from tests.ros.helpers import demo_summary
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -27,12 +24,8 @@ def test_magnetic_control_law_over_dds_matches_the_offline_run(tmp_path):
     from ps_guidance.yan.stabilization import fly_stabilization
 
     bag = tmp_path / "magnetic"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "yan-magnetic", "--json",
-                          "--bag", str(bag), "--duration", str(UPDATES * PERIOD_S), "--initial-libration",
-                          str(INITIAL_DEG), "--timeout", "120"],
-                         env=node_env(), capture_output=True, text=True, timeout=240)
-    assert out.returncode == 0, out.stderr[-3000:]
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    summary = demo_summary("yan-magnetic", bag, "--duration", str(UPDATES * PERIOD_S), "--initial-libration",
+                           str(INITIAL_DEG))
     assert summary["scenario"] == "yan_magnetic" and summary["end"] == "time limit"
     assert summary["bag_complete"] and set(summary["exit_codes"].values()) == {0}
     assert summary["command_timeouts"] == 0 and summary["commands_without_dipoles"] == 0

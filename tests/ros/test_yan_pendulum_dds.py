@@ -10,12 +10,10 @@ and Yan's ≈3 s / ≈6 s are upper bounds.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
-from tests.ros.helpers import node_env
+from tests.ros.helpers import demo_summary
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -27,11 +25,7 @@ STATUS_OK = 0
 
 def test_yan_pendulum_closed_loop_over_dds(tmp_path):
     bag = tmp_path / "pendulum"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "yan-pendulum", "--json",
-                          "--bag", str(bag), "--timeout", "120"],
-                         env=node_env(), capture_output=True, text=True, timeout=240)
-    assert out.returncode == 0, out.stderr[-3000:]
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    summary = demo_summary("yan-pendulum", bag)
     assert summary["scenario"] == "yan_pendulum" and summary["end"] == "time limit"
     assert summary["bag_complete"] and set(summary["exit_codes"].values()) == {0}
     assert summary["command_timeouts"] == 0 and summary["commands_without_force"] == 0

@@ -8,13 +8,10 @@ run with prediction settles at 2.26 s / 5.38 s against 2.28 s / 5.36 s offline (
 """
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 
 import pytest
 
-from tests.ros.helpers import node_env
+from tests.ros.helpers import demo_summary
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -22,11 +19,7 @@ OFFLINE_DELAY_COMPENSATED_QUIET = (2.28, 5.36)      # `ps-guidance fly pendulum-
 
 
 def _demo(tmp_path, name, *options) -> dict:
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "yan-pendulum", "--json",
-                          "--bag", str(tmp_path / name), "--timeout", "120", *options],
-                         env=node_env(), capture_output=True, text=True, timeout=240)
-    assert out.returncode == 0, out.stderr[-3000:]
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    summary = demo_summary("yan-pendulum", tmp_path / name, *options)
     assert summary["end"] == "time limit" and summary["command_timeouts"] == 0
     assert summary["status_counts"] == {"0": 200} and summary["commands_without_force"] == 0
     return summary

@@ -10,15 +10,12 @@ target, 18 s of demo wall time; two of 20 re-plans fell back.
 """
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from sim_node.scenarios import DIPOLE_KEYS
-from tests.ros.helpers import node_env
+from tests.ros.helpers import demo_summary
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -33,11 +30,7 @@ def _angle_deg(p, q) -> float:
 
 def test_npsat1_slew_closed_loop_over_dds(tmp_path):
     bag = tmp_path / "slew"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "yan-slew", "--json",
-                          "--bag", str(bag), "--timeout", "150"],
-                         env=node_env(), capture_output=True, text=True, timeout=240)
-    assert out.returncode == 0, out.stderr[-3000:]
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    summary = demo_summary("yan-slew", bag, timeout_s=150)
     assert summary["scenario"] == "yan_npsat1_slew" and summary["end"] == "guidance cutoff"
     assert summary["bag_complete"] and set(summary["exit_codes"].values()) == {0}
     assert summary["command_timeouts"] == 0 and summary["commands_without_dipoles"] == 0
