@@ -47,17 +47,20 @@ def mission_with_isp(specific_impulse: float | None):
 
 
 def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX,
-          final_mass_floor: float | None = None, specific_impulse: float | None = None):
+          final_mass_floor: float | None = None, specific_impulse: float | None = None,
+          name: str = NAME, description: str = DESCRIPTION):
     """``final_mass_floor`` (kg) replaces the stage-2 dry-mass bound: the "phantom propellant" diagnostic
     (docs/rea_problems.md, two-stage finding). ``specific_impulse`` [s] overrides Table 7.4's 300 s for both
-    stages (the closure reading, :mod:`.ascent_two_stage_k1`)."""
-    return _ascent3d.setup_ascent(mission_with_isp(specific_impulse), name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
-                                  final_time=Free(100.0, tf_max, guess=GUESS_FINAL_TIME),
+    stages (the closure reading, :mod:`.ascent_two_stage_k1`, which also gives the problem its own ``name``:
+    the between-node check finds the vehicle by the problem name, so pass ``vehicle=`` to it for any other
+    override)."""
+    return _ascent3d.setup_ascent(mission_with_isp(specific_impulse), name=name, description=description, aero=aero,
+                                  path_limits=path_limits, final_time=Free(100.0, tf_max, guess=GUESS_FINAL_TIME),
                                   stage_time_guesses=(GUESS_STAGING_TIME,), final_mass_floor=final_mass_floor)
 
 
-def initial_guess(problem, mesh):
-    return _ascent3d.appendix_e_guess(problem, mesh, MISSION, final_time=GUESS_FINAL_TIME,
+def initial_guess(problem, mesh, mission=MISSION):
+    return _ascent3d.appendix_e_guess(problem, mesh, mission, final_time=GUESS_FINAL_TIME,
                                       range_angle=GUESS_RANGE_ANGLE, stage_times=(GUESS_STAGING_TIME,))
 
 

@@ -11,8 +11,6 @@ keeps Rea's "both stages are assumed to have the same engine characteristics". T
 """
 from __future__ import annotations
 
-from ps_guidance.ocp import Free
-from ps_guidance.problems.rea import _ascent3d
 from ps_guidance.problems.rea import ascent_two_stage as _printed
 from ps_guidance.problems.rea.guess import cold_start_hook
 
@@ -32,15 +30,12 @@ BOOTSTRAP = _printed.BOOTSTRAP
 
 
 def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX):
-    return _ascent3d.setup_ascent(MISSION, name=NAME, description=DESCRIPTION, aero=aero, path_limits=path_limits,
-                                  final_time=Free(100.0, tf_max, guess=_printed.GUESS_FINAL_TIME),
-                                  stage_time_guesses=(_printed.GUESS_STAGING_TIME,))
+    return _printed.setup(aero=aero, path_limits=path_limits, tf_max=tf_max, specific_impulse=SPECIFIC_IMPULSE,
+                          name=NAME, description=DESCRIPTION)
 
 
 def initial_guess(problem, mesh):
-    return _ascent3d.appendix_e_guess(problem, mesh, MISSION, final_time=_printed.GUESS_FINAL_TIME,
-                                      range_angle=_printed.GUESS_RANGE_ANGLE,
-                                      stage_times=(_printed.GUESS_STAGING_TIME,))
+    return _printed.initial_guess(problem, mesh, MISSION)
 
 
 cold_start = cold_start_hook(__name__)
