@@ -213,12 +213,17 @@ def main() -> int:
             import multiprocessing
             pool = multiprocessing.get_context("fork").Pool(args.jobs)
         flown = pool.imap(_fly_report, jobs) if pool is not None else map(_fly_report, jobs)
-        for seed, report in zip(seeds, flown):          # printed as each flight lands (in seed order)
-            reports.append(report)
-            mark = yardsticks(aero, report)
-            marks.append(mark)
-            print(json.dumps({"seed": seed, **report.to_json(), "yardsticks": mark,
-                              "targets": targets(report, mark["basin_optimum"], args.clock)}), flush=True)
+        try:
+            for seed, report in zip(seeds, flown):          # printed as each flight lands (in seed order)
+                reports.append(report)
+                mark = yardsticks(aero, report)
+                marks.append(mark)
+                print(json.dumps({"seed": seed, **report.to_json(), "yardsticks": mark,
+                                  "targets": targets(report, mark["basin_optimum"], args.clock)}), flush=True)
+        finally:                                            # the workers end with the sweep, also on errors
+            if pool is not None:
+                pool.terminate()
+                pool.join()
         for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
                     "final_mass_fraction", "final_time_s", "max_q_pa", "solve_time_median_s", "solve_time_p99_s",
                     "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
