@@ -14,6 +14,8 @@ os.environ.pop("ROS_STATIC_PEERS", None)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 # 10..99, different for concurrent runs; overridable to debug one test.
 os.environ["ROS_DOMAIN_ID"] = os.environ.get("PS_GUIDANCE_TEST_DOMAIN_ID", str(10 + os.getpid() % 90))
+# the domain is chosen here, not defaulted by the venv guard: demos started by tests must keep it
+os.environ.pop("PS_GUIDANCE_DOMAIN_DEFAULTED", None)
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ps_guidance.ros.dds_guard import CYCLONEDDS_LOOPBACK_URI, require_loopback  # noqa: E402

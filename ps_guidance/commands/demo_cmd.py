@@ -12,11 +12,14 @@ import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Mapping
 
 DEMO_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
 YAN_CASES = ("yan-pendulum", "yan-slew", "yan-magnetic")
 PENDULUM_OUTER_DELAY_S, PENDULUM_INNER_DELAY_S = 0.12, 0.012     # Yan Eq. 2.104
 DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))
+#: Set by the venv's loopback guard (scripts/ps_guidance_dds_guard.pth) to the ROS_DOMAIN_ID it defaulted.
+GUARD_DEFAULTED_DOMAIN_VARIABLE = "PS_GUIDANCE_DOMAIN_DEFAULTED"
 
 
 def register(sub) -> None:
@@ -84,12 +87,28 @@ def register(sub) -> None:
     ros_run.set_defaults(func=run_ros_run)
 
 
-def run_demo(args) -> int:
-    from ps_guidance.ros.processes import (ManagedProcess, loopback_environment, private_domain_id,
-                                           python_module_argv, ros_args)
+def choose_domain_id(environ: Mapping[str, str]) -> int:
+    """The demo's DDS domain: ``ROS_DOMAIN_ID`` if someone chose it, else one private to this run (by PID).
 
-    domain = int(os.environ["ROS_DOMAIN_ID"]) if "ROS_DOMAIN_ID" in os.environ else private_domain_id()
+    The venv's guard gives every interpreter the same default domain, so two demos on one machine would
+    cross-talk on it. A domain still equal to the value the guard recorded was chosen by nobody; comparing
+    the value, not only the marker's presence, keeps a domain a parent set after its own guard ran (as
+    tests/conftest.py does) and passed on together with the inherited marker.
+    """
+    from ps_guidance.ros.processes import private_domain_id
+
+    domain = environ.get("ROS_DOMAIN_ID")
+    if domain is None or environ.get(GUARD_DEFAULTED_DOMAIN_VARIABLE) == domain:
+        return private_domain_id()
+    return int(domain)
+
+
+def run_demo(args) -> int:
+    from ps_guidance.ros.processes import ManagedProcess, loopback_environment, python_module_argv, ros_args
+
+    domain = choose_domain_id(os.environ)
     env = loopback_environment(domain)
+    env.pop(GUARD_DEFAULTED_DOMAIN_VARIABLE, None)      # the children's domain is chosen, not the guard's default
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     bag = args.bag or DEFAULT_BAG_ROOT / f"{stamp}_{args.case}"
     bag.parent.mkdir(parents=True, exist_ok=True)
