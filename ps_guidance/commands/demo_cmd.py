@@ -14,7 +14,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Mapping
 
-DEMO_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
+DEMO_CASES = ("ours-IV", "ours-III", "ours-IV-coast", "ours-III-coast", "rea-IV", "rea-III", "rea-II", "rea-I")
 YAN_CASES = ("yan-pendulum", "yan-slew", "yan-magnetic")
 PENDULUM_OUTER_DELAY_S, PENDULUM_INNER_DELAY_S = 0.12, 0.012     # Yan Eq. 2.104
 DEFAULT_BAG_ROOT = Path(os.environ.get("PS_GUIDANCE_BAGS", Path.cwd() / "bags"))

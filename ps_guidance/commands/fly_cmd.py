@@ -6,8 +6,9 @@ the launch cases below by :mod:`ps_guidance.flight`. ``fly --help`` lists every 
 
 Launch: CASE is ``rea-I``, ``rea-II`` (open loop), ``rea-III``, ``rea-IV`` (Rea's closed loop: 20 nodes, 50 s
 cycle, 10 iterations), ``ours-III``, ``ours-IV`` (converged re-solves every 1 s with near-term node
-concentration), or ``ours-III-dispersed`` / ``ours-IV-dispersed`` (``--seed`` draws the dispersions; a
-seed on a nominal case disperses it as well). Prints Rea's Table 8.2–8.5 layout; ``--json`` prints one
+concentration), ``ours-III-coast``, ``ours-IV-coast`` (the same engine on burn – Kepler coast – burn guidance
+NLPs), or their ``-dispersed`` variants (``--seed`` draws the dispersions; a seed on a nominal case disperses
+it as well). Prints Rea's Table 8.2–8.5 layout; ``--json`` prints one
 object instead (keys: the fields of :class:`ps_guidance.flight.report.FlightReport`, among them
 final_altitude_km, final_speed_km_s, eccentricity, inclination_deg, final_mass_fraction,
 trim_mass_fraction, final_time_s, max_q_pa, max_sensed_accel_g, cycles, solve_time_median_s,
@@ -33,6 +34,10 @@ LAUNCH_CASES = {
     "ours-IV": "ours on Case IV's mismatch (tabular aero in the truth)",
     "ours-III-dispersed": "ours-III with dispersions drawn by --seed",
     "ours-IV-dispersed": "ours-IV with dispersions drawn by --seed",
+    "ours-III-coast": "ours, burn - Kepler coast - burn guidance (the optimum's structure), simplified aero",
+    "ours-IV-coast": "ours-III-coast on Case IV's mismatch (tabular aero in the truth)",
+    "ours-III-coast-dispersed": "ours-III-coast with dispersions drawn by --seed",
+    "ours-IV-coast-dispersed": "ours-IV-coast with dispersions drawn by --seed",
 }
 
 

@@ -16,6 +16,9 @@ insertion speed):
 
 * ``ours-III``, ``ours-IV``; ``ours-III-dispersed``, ``ours-IV-dispersed`` draw thrust, Isp, density, wind,
   initial-state and navigation errors from ``seed`` (see :func:`draw_dispersions`).
+* ``ours-III-coast``, ``ours-IV-coast`` (and ``-dispersed``): the same engine on the **burn – Kepler coast –
+  burn** guidance NLPs (:mod:`ps_guidance.realtime.ascent_coast_guidance`): the structure of the converged
+  optimum (cut-off at ~97 km, coast to the 400 km apogee, short insertion burn), t_f ≈ 2400–2700 s.
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ps_guidance.models import AltitudeWindProfile, Dispersions, EARTH_REA
+from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig
 from ps_guidance.realtime.ascent_guidance import REA_GUIDANCE, AscentGuidanceConfig
 from ps_guidance.realtime.engine import EngineConfig
 
@@ -34,7 +38,7 @@ class FlightCase:
     """Everything that defines one flight.
 
     truth_aero : "simplified" or "tabular" (the Case II/IV model mismatch).
-    guidance : mesh/model of the guidance NLP.
+    guidance : mesh/model of the guidance NLP (single-phase or burn–coast–burn).
     engine : engine settings (latency, iteration cap, interpolation, cutoff).
     cycle_s : guidance period; math.inf = open loop (one pre-flight plan).
     wall_budget_s : wall-time budget per re-solve (None: unlimited, Rea).
@@ -48,7 +52,7 @@ class FlightCase:
     name: str
     description: str
     truth_aero: str = "simplified"
-    guidance: AscentGuidanceConfig = AscentGuidanceConfig()
+    guidance: AscentGuidanceConfig | AscentCoastGuidanceConfig = AscentGuidanceConfig()
     engine: EngineConfig = EngineConfig()
     cycle_s: float = 1.0
     wall_budget_s: float | None = None
@@ -85,6 +89,10 @@ OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff
 87), 10 % of the budget is kept for
 building the plan; delivered thrust estimated online for the delay and cutoff predictions."""
 
+OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig()
+"""Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
+Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`."""
+
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",
                         truth_aero="simplified", guidance=REA_GUIDANCE, engine=REA_ENGINE_OPEN_LOOP, cycle_s=math.inf),
@@ -100,8 +108,16 @@ CASES: dict[str, FlightCase] = {
     "ours-IV": FlightCase("ours-IV", "ours: converged re-solves every 1 s, near-term concentration, "
                           "simplified/tabular", truth_aero="tabular", guidance=OURS_GUIDANCE, engine=OURS_ENGINE,
                           cycle_s=1.0, wall_budget_s=OURS_LATENCY_S),
+    "ours-III-coast": FlightCase("ours-III-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
+                                 "Kepler coast to the apogee, simplified/simplified", truth_aero="simplified",
+                                 guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
+                                 wall_budget_s=OURS_LATENCY_S),
+    "ours-IV-coast": FlightCase("ours-IV-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
+                                "Kepler coast to the apogee, simplified/tabular", truth_aero="tabular",
+                                guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
+                                wall_budget_s=OURS_LATENCY_S),
 }
-DISPERSED = ("ours-III-dispersed", "ours-IV-dispersed")
+DISPERSED = ("ours-III-dispersed", "ours-IV-dispersed", "ours-III-coast-dispersed", "ours-IV-coast-dispersed")
 
 
 def draw_dispersions(case: FlightCase, seed: int) -> FlightCase:
@@ -135,4 +151,5 @@ def case_named(name: str, seed: int | None = None) -> FlightCase:
     return case if seed is None else draw_dispersions(case, seed)
 
 
-__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_ENGINE", "OURS_GUIDANCE", "case_named", "draw_dispersions"]
+__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_COAST_GUIDANCE", "OURS_ENGINE", "OURS_GUIDANCE", "case_named",
+           "draw_dispersions"]

@@ -26,6 +26,7 @@ import numpy as np
 from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, SimplifiedAerodynamics, STANDARD_GRAVITY,
                                 TabularAerodynamics, UsStandardAtmosphere1976, gravity_acceleration,
                                 launch_initial_state, truth_dynamics)
+from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig, AscentCoastGuidanceProblem
 from ps_guidance.realtime.ascent_guidance import AscentGuidanceProblem
 from ps_guidance.realtime.engine import GuidanceEngine
 from ps_guidance.realtime.types import CommandStatus, MeasuredState
@@ -68,7 +69,12 @@ def _truth_models(case: FlightCase):
 
 
 def build_engine(case: FlightCase, mission=REA_SINGLE_STAGE_GUIDANCE, preflight=None) -> GuidanceEngine:
-    adapter = AscentGuidanceProblem(mission, case.guidance, preflight=preflight)
+    """The engine of ``case``: the burn–coast–burn adapter for an :class:`AscentCoastGuidanceConfig`, the
+    single-phase (near/far) one otherwise."""
+    if isinstance(case.guidance, AscentCoastGuidanceConfig):
+        adapter = AscentCoastGuidanceProblem(mission, case.guidance, preflight=preflight)
+    else:
+        adapter = AscentGuidanceProblem(mission, case.guidance, preflight=preflight)
     return GuidanceEngine(adapter, case.engine)
 
 

@@ -106,81 +106,88 @@ REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_l
 constraint when necessary")."""
 
 
-def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:
-    """The guidance NLP's :class:`~ps_guidance.ocp.Problem` (see the module docstring)."""
-    vehicle, planet, target = mission.vehicle, mission.vehicle.planet, mission.target
-    atmosphere, aerodynamics = smooth_atmosphere(), aero_model(config.aero)
+def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0, tf, aero: str,
+                     fixed_start: bool, q_max: float | None, q_relaxation_weight: float = 0.0,
+                     fix_roll: bool = False, coast_attitude_weight: float = 0.0,
+                     min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None) -> Phase:
+    """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
+    ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
+    vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
+    it per solve); ``min_thrust_acceleration`` [m/s²]: a floor T ≥ a·m (a burn phase cannot hide a coast);
+    ``max_thrust_acceleration`` [m/s²]: T ≤ a·m (a glide: the engine trickles, the LGL residual a phase
+    without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`)."""
+    vehicle, planet = mission.vehicle, mission.vehicle.planet
+    atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)
-    q_max = mission.limits.max_dynamic_pressure * config.q_limit_fraction
     a_max = mission.limits.max_sensed_acceleration_g * STANDARD_GRAVITY
-    relax = config.q_relaxation_weight > 0.0
-    problem = Problem("rea_ascent_guidance", sense="maximize", objective_units="m_o", objective_scale=0.05,
-                      description="Rea Ch. 8 single-stage ascent, re-solved in flight (near/far mesh, q slack)")
-    if config.near_duration is None:
-        layout = (("ascent", 0.0, Free(100.0, config.tf_max, guess=960.0)),)
-    else:
-        layout = (("near", 0.0, config.near_duration),
-                  ("far", Free(0.0, config.tf_max, guess=config.near_duration), Free(100.0, config.tf_max, guess=960.0)))
-    for name, t0, tf in layout:
-        phase = problem.add_phase(Phase(name, t0=t0, tf=tf, time_units="s", time_scale=1000.0))
-        for k, axis in enumerate("xyz"):
-            phase.add_state(f"r{axis}", units="m", initial=float(start.position[k]) if name != "far" else None,
-                            scale=planet.radius, description=f"inertial position {axis}")
-        for k, axis in enumerate("xyz"):
-            phase.add_state(f"v{axis}", units="m/s", initial=float(start.velocity[k]) if name != "far" else None,
-                            scale=V_UNIT, description=f"inertial velocity {axis}")
-        phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if name != "far" else None,
-                        scale=m0, description="mass")
-        phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, description="thrust along body +X")
-        for c in ("qx", "qy", "qz", "qw"):
-            phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0,
-                              description="Hamilton body→inertial quaternion (ROS order)")
-        if relax:
-            phase.add_control(SLACK, units="Pa", lower=0.0, upper=q_max, scale=0.01 * q_max, guess=0.0,
-                              description="dynamic-pressure relaxation (exact L1 penalty)")
+    relax = q_relaxation_weight > 0.0 and q_max is not None
+    phase = problem.add_phase(Phase(name, t0=t0, tf=tf, time_units="s", time_scale=1000.0))
+    for k, axis in enumerate("xyz"):
+        phase.add_state(f"r{axis}", units="m", initial=float(start.position[k]) if fixed_start else None,
+                        scale=planet.radius, description=f"inertial position {axis}")
+    for k, axis in enumerate("xyz"):
+        phase.add_state(f"v{axis}", units="m/s", initial=float(start.velocity[k]) if fixed_start else None,
+                        scale=V_UNIT, description=f"inertial velocity {axis}")
+    phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if fixed_start else None,
+                    scale=m0, description="mass")
+    phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, description="thrust along body +X")
+    for c in ("qx", "qy", "qz", "qw"):
+        phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0,
+                          description="Hamilton body→inertial quaternion (ROS order)")
+    if relax:
+        phase.add_control(SLACK, units="Pa", lower=0.0, upper=q_max, scale=0.01 * q_max, guess=0.0,
+                          description="dynamic-pressure relaxation (exact L1 penalty)")
 
-        def _fq(x, u):
-            return ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+    def _fq(x, u):
+        return ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
 
-        phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
-                                                       aerodynamics=aerodynamics, exhaust_velocity=v_exit))
+    phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
+                                                   aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
-        phase.add_path_constraint("unit quaternion |q|^2 = 1",
-                                  lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
-                                  lower=1.0, upper=1.0)
-        if config.fix_roll:
-            add_roll_constraint(phase, mission)
-        if relax:
-            phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
-                                      lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,
-                                      upper=q_max, units="Pa")
-            weight = config.q_relaxation_weight
-            phase.lagrange(lambda t, x, u, p: -weight * u.q_slack / q_max)
-        else:
-            phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
-                                      upper=q_max, units="Pa")
-        phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
-                                  lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)),
-                                  upper=a_max ** 2, units="m^2/s^4")
-        if config.coast_attitude_weight > 0.0:
-            w_coast = config.coast_attitude_weight
+    phase.add_path_constraint("unit quaternion |q|^2 = 1",
+                              lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
+                              lower=1.0, upper=1.0)
+    if fix_roll:
+        add_roll_constraint(phase, mission)
+    if min_thrust_acceleration > 0.0:
+        phase.add_path_constraint("burn: thrust acceleration T/m >= a_min",
+                                  lambda t, x, u, p: u.T - min_thrust_acceleration * x.m, lower=0.0,
+                                  units="N", scale=t_max)
+    if max_thrust_acceleration is not None:
+        phase.add_path_constraint("glide: thrust acceleration T/m <= a_glide",
+                                  lambda t, x, u, p: u.T - max_thrust_acceleration * x.m, upper=0.0,
+                                  units="N", scale=max_thrust_acceleration * m0)
+    lagrange_terms = []
+    if relax:
+        phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
+                                  lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,
+                                  upper=q_max, units="Pa")
+        lagrange_terms.append(lambda t, x, u, p: -q_relaxation_weight * u.q_slack / q_max)
+    elif q_max is not None:
+        phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
+                                  upper=q_max, units="Pa")
+    phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
+                              lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)),
+                              upper=a_max ** 2, units="m^2/s^4")
+    if coast_attitude_weight > 0.0:
+        def _coast_term(t, x, u, p):
+            bx, by, bz = body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 1.0, 0.0, 0.0)
+            speed = (x.vx * x.vx + x.vy * x.vy + x.vz * x.vz) ** 0.5
+            miss = (bx - x.vx / speed) ** 2 + (by - x.vy / speed) ** 2 + (bz - x.vz / speed) ** 2
+            return -coast_attitude_weight * (1.0 - u.T / t_max) * miss
+        lagrange_terms.append(_coast_term)
+    if len(lagrange_terms) == 1:
+        phase.lagrange(lagrange_terms[0])
+    elif lagrange_terms:
+        phase.lagrange(lambda t, x, u, p: sum(term(t, x, u, p) for term in lagrange_terms))
+    return phase
 
-            def _coast_term(t, x, u, p):
-                bx, by, bz = body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 1.0, 0.0, 0.0)
-                speed = (x.vx * x.vx + x.vy * x.vy + x.vz * x.vz) ** 0.5
-                miss = (bx - x.vx / speed) ** 2 + (by - x.vy / speed) ** 2 + (bz - x.vz / speed) ** 2
-                return -w_coast * (1.0 - u.T / t_max) * miss
 
-            if relax:
-                phase.lagrange(lambda t, x, u, p: -weight * u.q_slack / q_max + _coast_term(t, x, u, p))
-            else:
-                phase.lagrange(_coast_term)
-    names = [name for name, _, _ in layout]
-    if len(names) == 2:
-        problem.link("near", "far", continuous=list(STATES))
-    last = names[-1]
+def add_orbit_insertion(problem: Problem, mission: AscentMission, last: str) -> None:
+    """The terminal rows eqs. 6.30–6.37 at the end of phase ``last`` and the objective m_f/m_o."""
+    target = mission.target
     scales = (target.radius ** 2, target.speed ** 2, target.radius * target.speed, target.radius * target.speed)
     labels = ("burnout radius |R|^2 = R_f^2", "burnout speed |V|^2 = V_f^2",
               "burnout flight-path angle R.V = R_f V_f sin(gamma_f)",
@@ -190,7 +197,28 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
             label, (lambda k, scale: lambda ev: terminal_constraint_residuals(
                 ev[last].final.rx, ev[last].final.ry, ev[last].final.rz, ev[last].final.vx, ev[last].final.vy,
                 ev[last].final.vz, target)[k] / scale)(k, scale), equals=0.0, scale=1.0)
+    m0 = mission.vehicle.initial_mass
     problem.mayer(lambda ev: ev[last].final.m / m0)
+
+
+def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:
+    """The guidance NLP's :class:`~ps_guidance.ocp.Problem` (see the module docstring)."""
+    q_max = mission.limits.max_dynamic_pressure * config.q_limit_fraction
+    problem = Problem("rea_ascent_guidance", sense="maximize", objective_units="m_o", objective_scale=0.05,
+                      description="Rea Ch. 8 single-stage ascent, re-solved in flight (near/far mesh, q slack)")
+    if config.near_duration is None:
+        layout = (("ascent", 0.0, Free(100.0, config.tf_max, guess=960.0)),)
+    else:
+        layout = (("near", 0.0, config.near_duration),
+                  ("far", Free(0.0, config.tf_max, guess=config.near_duration), Free(100.0, config.tf_max, guess=960.0)))
+    for name, t0, tf in layout:
+        add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=name != "far",
+                         q_max=q_max, q_relaxation_weight=config.q_relaxation_weight, fix_roll=config.fix_roll,
+                         coast_attitude_weight=config.coast_attitude_weight)
+    names = [name for name, _, _ in layout]
+    if len(names) == 2:
+        problem.link("near", "far", continuous=list(STATES))
+    add_orbit_insertion(problem, mission, names[-1])
     return problem
 
 
@@ -213,38 +241,29 @@ def guidance_mesh(problem: Problem, config: AscentGuidanceConfig) -> Mesh:
                    far=PhaseMesh.uniform(config.far_points, config.far_segments))
 
 
-class AscentGuidanceProblem(GuidanceProblem):
-    """Adapter between the engine and the 3-D ascent NLP (built once here)."""
+class AscentFlightAdapter(GuidanceProblem):
+    """What every 3-D ascent adapter shares: the measured state as NLP values and vectors, and the numpy
+    guidance model (same physics as the NLPs: exact US 1976 instead of its B-spline, the guidance
+    aerodynamics without dispersions) for delay compensation, cutoff prediction and the q-safe fallback."""
 
     horizon = "shrinking"
+    state_names = STATES
+    control_names = COMMAND_CONTROLS
 
-    def __init__(self, mission: AscentMission, config: AscentGuidanceConfig = AscentGuidanceConfig(), *,
-                 warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
-                 preflight: Solution | None = None):
-        self.mission, self.config = mission, config
-        self.problem = build_ascent_guidance_problem(mission, config)
-        self.name = self.problem.name
-        self.mesh = guidance_mesh(self.problem, config)
-        self.phase_names = tuple(p.name for p in self.problem.phases)
-        self.state_names = STATES
-        self.control_names = COMMAND_CONTROLS
-        self.relaxed = config.q_relaxation_weight > 0.0
+    def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float):
+        self.mission = mission
         vehicle = mission.vehicle
         self.max_thrust = vehicle.max_thrust
         self.dry_mass, self.initial_mass = vehicle.stage_mass_bounds(0)
         self.q_max = mission.limits.max_dynamic_pressure
-        transcribed = transcribe(self.problem, self.mesh, TranscriptionOptions())
-        apply_extras(transcribed, NlpExtras(monotone_decreasing=tuple((n, "m") for n in self.phase_names)))
-        if warm_options is None:
-            warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
-                                            ipopt=dict(config.warm_ipopt))
-        self.solver = Solver(transcribed, solver_options, warm_options)
-        self._preflight = preflight
+        self.q_limit_fraction = q_limit_fraction
         self._liftoff = launch_initial_state(mission.launch_site, vehicle.planet)
-        # numpy guidance model for delay compensation and cutoff prediction (same physics as the NLP:
-        # exact US 1976 instead of its B-spline, the guidance aerodynamics without dispersions)
         self._atmosphere = UsStandardAtmosphere1976()
-        self._aero = aero_model(config.aero, smooth=False)
+        self._aero = aero_model(aero, smooth=False)
+
+    def liftoff_controls(self) -> dict[str, float]:
+        q = self._liftoff.quaternion
+        return {"T": self.max_thrust, "qx": q[0], "qy": q[1], "qz": q[2], "qw": q[3]}
 
     # -- set-up ---------------------------------------------------------------------------------------
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
@@ -260,6 +279,97 @@ class AscentGuidanceProblem(GuidanceProblem):
     def measurement_from_vector(self, template: MeasuredState, t: float, x: np.ndarray) -> MeasuredState:
         return MeasuredState(time=t, position=x[:3], velocity=x[3:6], mass=float(x[6]),
                              sequence=template.sequence, frame_id=template.frame_id)
+
+    # -- commands -------------------------------------------------------------------------------------
+    def node_commands(self, solution: Solution):
+        times = np.concatenate([p.time for p in solution.phases])
+        thrust = np.concatenate([p.controls["T"] for p in solution.phases])
+        quats = np.concatenate([np.column_stack([p.controls[c] for c in ("qx", "qy", "qz", "qw")])
+                                for p in solution.phases])
+        return times, thrust, quats
+
+    # -- prediction and cutoff -------------------------------------------------------------------------
+    def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        thrust = 0.0 if x[6] <= self.dry_mass else thrust * self.thrust_model_scale
+        return truth_dynamics(t, x, np.concatenate([[thrust], quaternion]), self.mission.vehicle,
+                              self._atmosphere, self._aero)
+
+    def thrust_acceleration(self, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
+        if x[6] <= self.dry_mass:
+            return np.zeros(3)
+        return thrust * self.thrust_direction(quaternion) / x[6]
+
+    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
+        """q of the guidance model (exact US 1976, co-rotating atmosphere, no wind) [Pa]."""
+        planet = self.mission.vehicle.planet
+        omega = planet.rotation_rate
+        v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0])
+        altitude = float(np.linalg.norm(x[:3])) - planet.radius
+        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel)
+
+    def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
+        """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from
+        ``x0`` at ``t0`` with the fallback plan's commands, keeps q ≤ the planner's limit over ``horizon_s``;
+        when q is already above the limit, q must not grow and must shed half the excess by the end of the
+        horizon (0 when even zero thrust cannot). About 2 ms outside the q bucket (one prediction), ~15 ms
+        inside it."""
+        q_limit = self.q_max * self.q_limit_fraction
+        q0 = self.dynamic_pressure(t0, x0)
+        peak_limit, final_limit = max(q_limit, q0), q_limit + 0.5 * max(q0 - q_limit, 0.0)
+        steps = max(1, int(math.ceil(horizon_s / step_s)))
+        h = horizon_s / steps
+
+        def within(scale: float) -> tuple[bool, float]:
+            def f(tt, xx):
+                c = command_at(tt)
+                return self.derivative(tt, xx, scale * c.thrust, c.attitude)
+            x, t, worst = np.array(x0, dtype=float), t0, 0.0
+            for _ in range(steps):
+                k1 = f(t, x); k2 = f(t + 0.5 * h, x + 0.5 * h * k1); k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
+                k4 = f(t + h, x + h * k3)
+                x, t = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
+                worst = max(worst, self.dynamic_pressure(t, x))
+            return worst <= peak_limit and self.dynamic_pressure(t, x) <= final_limit, worst
+
+        ok, q_full = within(1.0)
+        if ok:
+            return 1.0, f"q {q_full:.0f} Pa predicted: full thrust"
+        lo, hi = 0.0, 1.0
+        for _ in range(6):
+            mid = 0.5 * (lo + hi)
+            if within(mid)[0]:
+                lo = mid
+            else:
+                hi = mid
+        return lo, (f"thrust throttled to {100 * lo:.1f} % to keep q <= {q_limit:.0f} Pa over {horizon_s:.1f} s "
+                    f"(q now {q0:.0f} Pa, {q_full:.0f} Pa predicted at full thrust)")
+
+    def cutoff_function(self, t: float, x: np.ndarray) -> float:
+        """|V| − V_f: cut off when the insertion speed is reached (the burnout speed is the condition the
+        remaining burn controls most directly; radius and direction are what the last re-solves aimed)."""
+        return float(np.linalg.norm(x[3:6]) - self.mission.target.speed)
+
+
+class AscentGuidanceProblem(AscentFlightAdapter):
+    """Adapter between the engine and the single-phase (or near/far) 3-D ascent NLP (built once here)."""
+
+    def __init__(self, mission: AscentMission, config: AscentGuidanceConfig = AscentGuidanceConfig(), *,
+                 warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
+                 preflight: Solution | None = None):
+        super().__init__(mission, config.aero, config.q_limit_fraction)
+        self.config = config
+        self.problem = build_ascent_guidance_problem(mission, config)
+        self.name = self.problem.name
+        self.mesh = guidance_mesh(self.problem, config)
+        self.phase_names = tuple(p.name for p in self.problem.phases)
+        self.relaxed = config.q_relaxation_weight > 0.0
+        transcribed = transcribe(self.problem, self.mesh, TranscriptionOptions())
+        apply_extras(transcribed, NlpExtras(monotone_decreasing=tuple((n, "m") for n in self.phase_names)))
+        if warm_options is None:
+            warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
+                                            ipopt=dict(config.warm_ipopt))
+        self.solver = Solver(transcribed, solver_options, warm_options)
+        self._preflight = preflight
 
     def initial_guess(self):
         """The pre-flight plan: Rea's bootstrap (App. E guess → 10 → 20 points, limits added) on the thesis
@@ -310,9 +420,7 @@ class AscentGuidanceProblem(GuidanceProblem):
         else:
             solver.set_time("near", t0=t0, tf=times["near"][1])
             solver.set_time("far", t0=(0.0, self.config.tf_max), tf=tf_bounds)
-        liftoff = {"T": self.max_thrust, "qx": self._liftoff.quaternion[0], "qy": self._liftoff.quaternion[1],
-                   "qz": self._liftoff.quaternion[2], "qw": self._liftoff.quaternion[3]}
-        for name, value in liftoff.items():
+        for name, value in self.liftoff_controls().items():
             low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
             solver.set_control_bounds(first_phase, name, low, high, where="initial")
         return times
@@ -322,75 +430,7 @@ class AscentGuidanceProblem(GuidanceProblem):
             return 0.0
         return max(float(np.max(p.controls[SLACK])) for p in solution.phases) / self.q_max
 
-    # -- commands -------------------------------------------------------------------------------------
-    def node_commands(self, solution: Solution):
-        times = np.concatenate([p.time for p in solution.phases])
-        thrust = np.concatenate([p.controls["T"] for p in solution.phases])
-        quats = np.concatenate([np.column_stack([p.controls[c] for c in ("qx", "qy", "qz", "qw")])
-                                for p in solution.phases])
-        return times, thrust, quats
 
-    # -- prediction and cutoff -------------------------------------------------------------------------
-    def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
-        thrust = 0.0 if x[6] <= self.dry_mass else thrust * self.thrust_model_scale
-        return truth_dynamics(t, x, np.concatenate([[thrust], quaternion]), self.mission.vehicle,
-                              self._atmosphere, self._aero)
-
-    def thrust_acceleration(self, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:
-        if x[6] <= self.dry_mass:
-            return np.zeros(3)
-        return thrust * self.thrust_direction(quaternion) / x[6]
-
-    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
-        """q of the guidance model (exact US 1976, co-rotating atmosphere, no wind) [Pa]."""
-        planet = self.mission.vehicle.planet
-        omega = planet.rotation_rate
-        v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0])
-        altitude = float(np.linalg.norm(x[:3])) - planet.radius
-        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel)
-
-    def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
-        """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from
-        ``x0`` at ``t0`` with the fallback plan's commands, keeps q ≤ the planner's limit over ``horizon_s``;
-        when q is already above the limit, q must not grow and must shed half the excess by the end of the
-        horizon (0 when even zero thrust cannot). About 2 ms outside the q bucket (one prediction), ~15 ms
-        inside it."""
-        q_limit = self.q_max * self.config.q_limit_fraction
-        q0 = self.dynamic_pressure(t0, x0)
-        peak_limit, final_limit = max(q_limit, q0), q_limit + 0.5 * max(q0 - q_limit, 0.0)
-        steps = max(1, int(math.ceil(horizon_s / step_s)))
-        h = horizon_s / steps
-
-        def within(scale: float) -> tuple[bool, float]:
-            def f(tt, xx):
-                c = command_at(tt)
-                return self.derivative(tt, xx, scale * c.thrust, c.attitude)
-            x, t, worst = np.array(x0, dtype=float), t0, 0.0
-            for _ in range(steps):
-                k1 = f(t, x); k2 = f(t + 0.5 * h, x + 0.5 * h * k1); k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
-                k4 = f(t + h, x + h * k3)
-                x, t = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
-                worst = max(worst, self.dynamic_pressure(t, x))
-            return worst <= peak_limit and self.dynamic_pressure(t, x) <= final_limit, worst
-
-        ok, q_full = within(1.0)
-        if ok:
-            return 1.0, f"q {q_full:.0f} Pa predicted: full thrust"
-        lo, hi = 0.0, 1.0
-        for _ in range(6):
-            mid = 0.5 * (lo + hi)
-            if within(mid)[0]:
-                lo = mid
-            else:
-                hi = mid
-        return lo, (f"thrust throttled to {100 * lo:.1f} % to keep q <= {q_limit:.0f} Pa over {horizon_s:.1f} s "
-                    f"(q now {q0:.0f} Pa, {q_full:.0f} Pa predicted at full thrust)")
-
-    def cutoff_function(self, t: float, x: np.ndarray) -> float:
-        """|V| − V_f: cut off when the insertion speed is reached (the burnout speed is the condition the
-        remaining burn controls most directly; radius and direction are what the last re-solves aimed)."""
-        return float(np.linalg.norm(x[3:6]) - self.mission.target.speed)
-
-
-__all__ = ["AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE", "build_ascent_guidance_problem",
-           "guidance_mesh", "long_coast_seed"]
+__all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
+           "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "long_coast_seed"]

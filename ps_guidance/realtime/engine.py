@@ -29,7 +29,10 @@ Each ``replan``:
 6. **Swap**: the new :class:`~.plan.ActivePlan` is published by a single reference assignment of an
    immutable (plan, previous plan) pair; ``command_at`` reads that pair once, so it never sees half a
    plan, and until t_s it keeps using the previous plan (the vehicle flies it while the solve runs).
-7. **Terminal phase**: once the time-to-go is below ``terminal_time_s`` the engine stops re-solving, and
+7. **Holds**: the adapter may say that no re-solve should start now (``hold_reason``: the last seconds
+   before a planned cut-off, a coast between re-plans); the plan is flown on and the call is recorded as
+   not solved.
+8. **Terminal phase**: once the time-to-go is below ``terminal_time_s`` the engine stops re-solving, and
    each call refines the cutoff time by integrating the guidance model from the measured state with the
    plan's commands to the target condition; ``command_at`` then says CUTOFF from that time on.
 """
@@ -45,7 +48,7 @@ import numpy as np
 from ps_guidance.solve import SolveStatus
 
 from .estimation import ThrustScaleEstimator
-from .horizon import GuidanceProblem, shifted_guess
+from .horizon import GuidanceProblem
 from .plan import ActivePlan
 from .types import IDENTITY_QUATERNION, Command, CommandStatus, MeasuredState, PlanSnapshot
 
@@ -148,6 +151,7 @@ class GuidanceEngine:
             raise ValueError(f"deadline_clock must be 'wall' or 'thread_cpu', not {config.deadline_clock!r}")
         self._clock = time.thread_time if config.deadline_clock == "thread_cpu" else time.perf_counter
         self._clock_started = 0.0
+        problem.bind_commands(self.command_at)
 
     # ---- public interface -------------------------------------------------------------------------
     @property
@@ -203,11 +207,14 @@ class GuidanceEngine:
             adapter = self.problem
             if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
                 return self._terminal_update(state, started, wall_budget_s)
+            hold = adapter.hold_reason(t_start, self._good)
+            if hold is not None:
+                self._record(state.time, self.command_at(t_start).status, None, started, wall_budget_s, solved=False)
+                return plan.snapshot
             predicted = self._predict(state, t_start)
             states = adapter.states_from_measurement(predicted)
             times = adapter.configure(t_start, states, self._good)
-            guess = (shifted_guess(self._good, adapter.solver.transcribed.mesh, times)
-                     if self.config.shift_warm_start else self._good)
+            guess = adapter.warm_guess(self._good, times) if self.config.shift_warm_start else self._good
             remaining = soft = None
             if wall_budget_s is not None:
                 elapsed = self._clock() - self._clock_started

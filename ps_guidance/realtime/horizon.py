@@ -40,26 +40,32 @@ def _evaluate_plan(solution: Solution, t: np.ndarray, what: str) -> dict[str, np
         mask = owner == index
         values = phase.interpolate(t[mask]) if what == "values" else phase.interpolate_densities(t[mask])
         for name, array in values.items():
-            out.setdefault(name, np.empty(t.size))[mask] = array
+            # zeros where the owning phase lacks the variable (e.g. a q slack only the atmospheric phases have)
+            out.setdefault(name, np.zeros(t.size))[mask] = array
     return out
 
 
-def shifted_guess(solution: Solution, mesh, times: Mapping[str, tuple[float, float]]) -> Guess:
+def shifted_guess(solution: Solution, mesh, times: Mapping[str, tuple[float, float]],
+                  names: Mapping[str, tuple[tuple[str, ...], tuple[str, ...]]] | None = None) -> Guess:
     """The previous ``solution`` on phase times ``times`` (same phases and variable names), primal and dual.
 
     Used for every warm re-solve: the horizon has moved by one guidance period (and the near-term phase
     boundaries with it), so node i of the new NLP is a different time than node i of the old one; reusing
     the raw vectors would ask IPOPT to start from a trajectory displaced by one period.
+
+    ``names`` = {phase: (state names, control names)} of the target NLP when its phases do not all carry the
+    variables of ``solution``'s first phase (a variable no phase of ``solution`` has reads 0).
     """
     phases = {}
-    state_names = solution.phases[0].state_names
-    control_names = solution.phases[0].control_names
     for name, (t0, tf) in times.items():
+        state_names, control_names = (names[name] if names is not None else
+                                      (solution.phases[0].state_names, solution.phases[0].control_names))
         t = t0 + (tf - t0) * mesh[name].collocation_fractions
         values = _evaluate_plan(solution, t, "values")
         densities = _evaluate_plan(solution, t, "densities") if solution.phases[0].dual_densities else None
-        phases[name] = PhaseGuess(float(t0), float(tf), {n: values[n] for n in state_names},
-                                  {n: values[n] for n in control_names}, densities)
+        zeros = np.zeros(t.size)
+        phases[name] = PhaseGuess(float(t0), float(tf), {n: values.get(n, zeros) for n in state_names},
+                                  {n: values.get(n, zeros) for n in control_names}, densities)
     return Guess(mesh, phases, dict(solution.static_parameters), dict(solution.boundary_multipliers))
 
 
@@ -96,6 +102,19 @@ class GuidanceProblem:
         """Set bounds for a solve starting at ``t0`` from ``states``; return the phase times
         {phase: (t0, tf)} on which to shift ``previous``."""
         raise NotImplementedError
+
+    def warm_guess(self, previous: Solution, times: Mapping[str, tuple[float, float]]) -> Guess:
+        """The warm start of a re-solve on ``times``: ``previous`` shifted (primal and dual). An adapter whose
+        phase structure changes in flight (burn → coast → insertion) overrides it."""
+        return shifted_guess(previous, self.solver.transcribed.mesh, times)
+
+    def bind_commands(self, command_at: Callable) -> None:
+        """Receive the engine's ``command_at`` (e.g. to start a new plan from the attitude being commanded)."""
+
+    def hold_reason(self, t_start: float, previous: Solution) -> str | None:
+        """Why no re-solve should start at ``t_start`` (the plan ``previous`` is flown on), or None. E.g. the
+        last seconds before a planned engine cut-off, or a coast between re-plans."""
+        return None
 
     def relaxation(self, solution: Solution) -> float:
         """How much a path limit had to be relaxed in ``solution`` (0 when not at all), as a fraction of

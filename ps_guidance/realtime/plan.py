@@ -34,9 +34,12 @@ from .types import Command, CommandStatus, PlanSnapshot
 class PiecewiseLglInterpolant:
     """One control of a (multi-phase, multi-segment) solution as its LGL polynomials, precomputed for cheap
     scalar and vector evaluation (the plan's own interpolant, without building a dict of every variable).
-    Right-continuous at knots, clamped to the plan's span."""
+    Right-continuous at knots, clamped to the plan's span. A **gap** between two phases (an exact Kepler
+    coast has no nodes) and, with ``start`` before the first node, the time from ``start`` to it (a plan
+    that begins with a coast) are unpowered arcs: the value there is ``gap_value`` (0), never an
+    extrapolated polynomial."""
 
-    def __init__(self, solution, name: str):
+    def __init__(self, solution, name: str, *, start: float | None = None, gap_value: float = 0.0):
         starts, ends, nodes, bary, values = [], [], [], [], []
         for phase in solution.phases:
             for seg in phase.segments:
@@ -48,14 +51,22 @@ class PiecewiseLglInterpolant:
                 values.append(np.asarray(phase.controls[name][seg.start:seg.stop], dtype=float))
         self._starts, self._ends = np.array(starts), np.array(ends)
         self._nodes, self._bary, self._values = nodes, bary, values
+        self._gap_value = float(gap_value)
+        self._span_start = float(self._starts[0]) if start is None else min(float(start), float(self._starts[0]))
+
+    @property
+    def knots(self) -> np.ndarray:
+        """Segment and phase boundaries (where a command may jump), sorted."""
+        return np.unique(np.concatenate([self._starts, self._ends, [self._span_start]]))
 
     def __call__(self, t):
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        t = np.clip(t, self._starts[0], self._ends[-1])
+        t = np.clip(t, self._span_start, self._ends[-1])
         which = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self._starts) - 1)
-        out = np.empty(t.size)
-        for k in np.unique(which):
-            mask = which == k
+        gap = (t > self._ends[which] + 1e-9) | (t < self._starts[0] - 1e-9)
+        out = np.full(t.size, self._gap_value)
+        for k in np.unique(which[~gap]):
+            mask = (which == k) & ~gap
             span = self._ends[k] - self._starts[k]
             tau = 2.0 * (t[mask] - self._starts[k]) / span - 1.0 if span > 0 else np.zeros(int(mask.sum()))
             out[mask] = barycentric_matrix(self._nodes[k], tau, self._bary[k]) @ self._values[k]
@@ -71,11 +82,15 @@ class Coast:
 
 
 def find_coasts(thrust: Callable[[float], float], attitude: Callable[[float], np.ndarray], t0: float, t1: float,
-                threshold: float, samples: int = 600) -> tuple[Coast, ...]:
-    """Intervals of [t0, t1] where the thrust interpolant is below ``threshold`` (sampled densely)."""
+                threshold: float, samples: int = 600, knots=()) -> tuple[Coast, ...]:
+    """Intervals of [t0, t1] where the thrust interpolant is below ``threshold`` (sampled densely, plus each
+    side of every ``knot``: an ignition on a phase boundary is then located to 1 µs, however long the plan)."""
     if t1 <= t0:
         return ()
     t = np.linspace(t0, t1, samples)
+    knots = np.asarray(knots, dtype=float)
+    if knots.size:
+        t = np.unique(np.clip(np.concatenate([t, knots - 1e-6, knots + 1e-6]), t0, t1))
     low = np.asarray(thrust(t)) < threshold
     coasts, i = [], 0
     while i < t.size:
@@ -131,7 +146,9 @@ class ActivePlan:
             return float(np.atleast_1d(thrust_many(x))[0])
 
         attitude = (QuaternionSpline if attitude_mode == "quaternion" else EulerSpline)(t, node_quaternions)
-        coasts = find_coasts(thrust_many, attitude, t0, t1, coast_threshold * max_thrust) if coast_threshold > 0 else ()
+        knots = getattr(raw, "knots", ())
+        coasts = (find_coasts(thrust_many, attitude, t0, t1, coast_threshold * max_thrust, knots=knots)
+                  if coast_threshold > 0 else ())
         return cls(snapshot, solution, t0, t1, max_thrust, thrust, attitude, direction, coasts, cutoff_time,
                    CommandStatus(status), reason)
 

@@ -100,6 +100,17 @@ class WarmStartOptions:
         return options
 
 
+class _ZeroDefault(dict):
+    """Dual densities by row name; a missing row reads as zeros shaped like the others."""
+
+    def __init__(self, densities, _unused=0):
+        super().__init__(densities)
+        self._like = next(iter(densities.values())) if densities else np.zeros(0)
+
+    def __missing__(self, key):
+        return np.zeros_like(np.asarray(self._like, dtype=float))
+
+
 class _LimitCallback(ca.Callback):
     """IPOPT iteration callback enforcing per-solve iteration and wall-time limits."""
 
@@ -269,6 +280,13 @@ class Solver:
     def set_parameter(self, name: str, value: float) -> None:
         """Set a runtime parameter for the next solves."""
         self.parameter_values[self.transcribed.runtime_index[name]] = float(value)
+
+    def set_static_parameter_bounds(self, name: str, lower: float, upper: float) -> None:
+        """Bounds of a static (optimised) parameter, in physical units (equal bounds hold it)."""
+        tp = self.transcribed
+        index = tp.static_index[name]
+        self.lbx[index] = (lower - tp.w_shift[index]) / tp.w_scale[index]
+        self.ubx[index] = (upper - tp.w_shift[index]) / tp.w_scale[index]
 
     def set_boundary_bounds(self, name: str, lower: float, upper: float) -> None:
         """Change a boundary constraint's bounds (e.g. a target), in physical units."""
@@ -458,7 +476,9 @@ def pack_guess(tp: TranscribedProblem, guess: Guess):
                                               / layout.control_scale[j])
         if not have_duals:
             continue
-        densities = pg.dual_densities
+        # a multiplier the guess lacks (its source phase had no such row: a plan shifted across a phase
+        # boundary) starts at 0
+        densities = _ZeroDefault(pg.dual_densities)
         weights = np.concatenate([lgl_basis(n).weights for n in mesh.points])
         _, q_state, q_control = _quadrature_weights(layout, pg.tf - pg.t0)
         for j, state in enumerate(layout.state_names):

@@ -1,0 +1,482 @@
+"""Burn – Kepler coast – burn launch guidance: the converged optimum's structure flown in closed loop.
+
+The single-phase guidance NLP (:mod:`.ascent_guidance`, Rea's 20-node set-up) represents the coast of the
+Table 8.1 optimum as a thrust dip inside one polynomial. Converged, that optimum is a burn to a ~100 km
+cut-off, a coast on a transfer ellipse to the 400 km apogee and a short insertion burn there
+(docs/rea_problems.md, "Table 8.1 local optima"); the single polynomial cannot fly it and the flights lost
+1.3–1.5 % of the final mass against it. This adapter re-solves that structure (Rea §8.5.2 ideas 8/9, "a
+coast with simplified dynamics") in three **mission modes**, each its own NLP built once:
+
+* ``boost`` (until the planned cut-off): phases ``near`` (next ``near_duration`` s, dense) and ``burn1`` (to
+  the free cut-off) with q ≤ q_max (exact-penalty slack), |a| ≤ 4 g and a thrust floor; an **exact Kepler
+  arc** (f and g functions of the eccentric-anomaly change ΔE, a static parameter; no nodes) to the free
+  ignition; ``burn2`` in vacuum to the orbit. Cut-off altitude ≥ ``cutoff_min_altitude``, ignition ≥
+  ``ignition_min_altitude``, climbing at cut-off, the arc ends before its next perigee.
+* ``coast`` (cut-off to ignition): the Kepler arc from the *measured* state (runtime parameters) and
+  ``burn2``; re-solved every ``coast_replan_period_s`` (the drag of the thin air above the cut-off, thrust
+  and navigation errors are measured, not modelled).
+* ``insertion`` (after ignition): ``burn2`` from the measured state (the same NLP with ΔE held at 0); the
+  engine's terminal phase cuts off on the insertion speed.
+
+The modes only move forward. Between re-plans the engine flies the plan: in the coast the command is zero
+thrust, status COAST, with the attitude slewing smoothly from the one being commanded to the ignition
+attitude. ``hold_reason`` stops re-solves in the last ``boost_hold_s`` before cut-off (the plan's cut-off
+is flown; the coast re-plan that follows absorbs its error) and in the last ``ignition_hold_s`` before
+ignition.
+
+Model limits [ours]: drag between the cut-off (≥ 80 km) and ~120 km is not in the plan's coast (the offline
+formulation has a 100 s glide phase for it; here the first coast re-plans see its effect in the measured
+state, a few dm/s); the coast is drag-free and the Earth a point mass, like the thesis' dynamics.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Mapping
+
+import casadi as ca
+import numpy as np
+
+from ps_guidance.models import STANDARD_GRAVITY
+from ps_guidance.models.vehicles import AscentMission
+from ps_guidance.ocp import Free, Problem
+from ps_guidance.problems.rea.ascent_single_stage_coast import (GLIDE_MAX_THRUST_ACCELERATION_G,
+                                                                eccentric_anomaly_change, initial_eccentric_anomaly,
+                                                                kepler_arc)
+from ps_guidance.problems.rea._ascent3d import V_UNIT
+from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
+from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
+
+from .ascent_guidance import SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion
+from .horizon import shifted_guess
+from .plan import PiecewiseLglInterpolant
+
+MODES = ("boost", "coast", "insertion")
+COAST_PARAMETER = "coast_dE"            # eccentric-anomaly change over the Kepler coast [rad]
+QUATERNION = ("qx", "qy", "qz", "qw")
+
+
+@dataclass(frozen=True)
+class AscentCoastGuidanceConfig:
+    """Mesh, model and mode timing of the burn–coast–burn guidance (module docstring).
+
+    near_duration, near_points : the dense near-term phase of burn 1 [s], its LGL points.
+    burn1_points, burn1_segments : the rest of burn 1. burn2_points : the insertion burn.
+    burn2_duration_weight : price of burn 2's length [m_o per s] in the objective (see the builder).
+    q_relaxation_weight, q_limit_fraction : as :class:`~.ascent_guidance.AscentGuidanceConfig`.
+    fix_roll : pin the roll about the thrust axis (a flat direction; see ``AscentGuidanceConfig``).
+    min_thrust_acceleration_g : thrust floor of both burns, T ≥ a·m (a burn cannot hide a coast).
+    cutoff_min_altitude, ignition_min_altitude : the coast's ends [m] (the arc is drag-free).
+    drag_free_altitude, drag_horizon_s, drag_step_s : the drag loss after cut-off (:meth:`drag_loss`) is
+        integrated until the vehicle climbs above this altitude (at most this long, in these steps). Why:
+        the cut-off is near the arc's perigee at ~97 km and the vehicle climbs through thin air for ~250 s,
+        losing ~3 m/s; a drag-free arc sees that only afterwards, as an apogee ~10 km low, which one
+        insertion burn pays for dearly (re-planned 20–50 s burns, −7 % final mass, in the first version).
+    near_fraction_cap : the near phase never exceeds this fraction of the time to cut-off.
+    tf_max : upper bound on every time [s].
+    boost_hold_s : no re-solve this close to the planned cut-off. Why 15 s: the last re-plans of burn 1 move the
+        cut-off by ±2 s from one cycle to the next (the mass is flat in it), and with 4 s one of them ended
+        at a useless relaxed plan (J = −0.14) that the coast then started from.
+    coast_replan_period_s : re-plan the coast this often [s] (guidance cycles in between fly the plan).
+    ignition_hold_s : no re-solve this close to the planned ignition.
+    preflight_tf_min : the pre-flight plan is the long-coast optimum with t_f ≥ this [s] (None: the short-coast
+        local optimum of the offline formulation).
+    warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance (``WarmStartOptions``).
+    """
+
+    near_duration: float = 20.0
+    near_points: int = 8
+    burn1_points: int = 16
+    burn1_segments: int = 1
+    burn2_points: int = 6
+    burn2_duration_weight: float = 1e-7
+    drag_free_altitude: float = 130e3
+    drag_horizon_s: float = 900.0
+    drag_step_s: float = 2.0
+    aero: str = "simplified"
+    q_relaxation_weight: float = 1.0
+    q_limit_fraction: float = 0.99
+    fix_roll: bool = True
+    min_thrust_acceleration_g: float = 0.5
+    cutoff_min_altitude: float = 80e3
+    ignition_min_altitude: float = 120e3
+    near_fraction_cap: float = 0.5
+    tf_max: float = 8000.0
+    boost_hold_s: float = 15.0
+    coast_replan_period_s: float = 10.0
+    ignition_hold_s: float = 5.0
+    preflight_tf_min: float | None = 1300.0
+    warm_mu_init: float = 1e-5
+    warm_push: float = 1e-6
+    warm_ipopt: tuple = ()
+
+
+# ------------------------------------------------------------------------------------------------------
+# The three NLPs
+# ------------------------------------------------------------------------------------------------------
+MODE_PHASES = {"boost": ("near", "burn1", "burn2"), "coast": ("burn2",), "insertion": ("burn2",)}
+DRAG_LOSS = "coast_drag_dv"            # runtime (boost): predicted drag loss after cut-off [m/s]
+COAST_START = tuple(f"coast_start_{n}" for n in ("rx", "ry", "rz", "vx", "vy", "vz"))   # runtime (coast)
+COAST_START_TIME = "coast_start_t"
+
+
+def _radius(r):
+    return ca.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+
+
+def _add_kepler_coast(problem: Problem, mission: AscentMission, config: AscentCoastGuidanceConfig, start) -> None:
+    """burn 2's first node = the Kepler arc of ΔE from ``start(ev) -> (R0, V0, t0)``, its time of flight; the
+    ignition above ``ignition_min_altitude``."""
+    planet = mission.vehicle.planet
+    mu = planet.mu
+    problem.add_static_parameter(COAST_PARAMETER, units="rad", lower=0.0, upper=2.0 * math.pi, scale=1.0, guess=1.0,
+                                 description="eccentric-anomaly change over the coast")
+
+    def arc(ev):
+        r0, v0, _ = start(ev)
+        return kepler_arc(r0, v0, ev.p[COAST_PARAMETER], mu, backend=ca)
+
+    for k, axis in enumerate("xyz"):
+        problem.add_boundary_constraint(
+            f"coast: r{axis} at ignition = Kepler arc",
+            (lambda k, axis: lambda ev: getattr(ev["burn2"].initial, f"r{axis}") - arc(ev)[0][k])(k, axis),
+            equals=0.0, scale=planet.radius)
+        problem.add_boundary_constraint(
+            f"coast: v{axis} at ignition = Kepler arc",
+            (lambda k, axis: lambda ev: getattr(ev["burn2"].initial, f"v{axis}") - arc(ev)[1][k])(k, axis),
+            equals=0.0, scale=V_UNIT)
+    problem.add_boundary_constraint("coast: time of flight on the arc",
+                                    lambda ev: ev["burn2"].t0 - start(ev)[2] - arc(ev)[2], equals=0.0, scale=1000.0)
+    problem.add_boundary_constraint(
+        "coast: ignition above the atmosphere",
+        lambda ev: _radius([ev["burn2"].initial.rx, ev["burn2"].initial.ry, ev["burn2"].initial.rz]) - planet.radius,
+        lower=float(config.ignition_min_altitude), scale=1e5)
+
+
+def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceConfig, mode: str) -> Problem:
+    """The NLP of ``mode`` (module docstring): its phases are :data:`MODE_PHASES` ``[mode]``, the first one
+    starting from the (runtime-fixed) measured state."""
+    planet = mission.vehicle.planet
+    q_max = mission.limits.max_dynamic_pressure * config.q_limit_fraction
+    floor = config.min_thrust_acceleration_g * STANDARD_GRAVITY
+    names = MODE_PHASES[mode]
+    problem = Problem(f"rea_ascent_coast_guidance_{mode}", sense="maximize", objective_units="m_o",
+                      objective_scale=0.05, description=f"Rea Ch. 8 ascent re-solved in flight ({mode} mode)")
+    guesses = {"near": (0.0, config.near_duration), "burn1": (config.near_duration, 350.0), "burn2": (2000.0, 2010.0)}
+    for index, name in enumerate(names):
+        t0 = 0.0 if index == 0 else Free(0.0, config.tf_max, guess=guesses[name][0])
+        tf = config.near_duration if name == "near" else Free(0.0, config.tf_max, guess=guesses[name][1])
+        atmospheric = name != "burn2"
+        # the coast NLP's burn 2 starts where the Kepler arc ends (only its mass is fixed, per solve)
+        fixed_start = index == 0 and mode != "coast"
+        add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=fixed_start,
+                         q_max=q_max if atmospheric else None,
+                         q_relaxation_weight=config.q_relaxation_weight if atmospheric else 0.0,
+                         fix_roll=config.fix_roll, min_thrust_acceleration=floor)
+        problem.phases[-1].add_monotonic_constraint("m", "decreasing")
+    if mode == "boost":
+        problem.link("near", "burn1", continuous=list(STATES))
+        problem.link("burn1", "burn2", continuous=["m"], time_gap=(0.0, config.tf_max))
+        problem.add_runtime_parameter(DRAG_LOSS, 0.0, units="m/s",
+                                      description="drag loss predicted between cut-off and the thin air")
+
+        def cutoff(ev):
+            f = ev["burn1"].final
+            v = (f.vx, f.vy, f.vz)
+            keep = 1.0 - ev.p[DRAG_LOSS] / ca.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+            return (f.rx, f.ry, f.rz), tuple(keep * c for c in v), ev["burn1"].tf
+
+        _add_kepler_coast(problem, mission, config, cutoff)
+        problem.add_boundary_constraint("cut-off altitude", lambda ev: _radius(cutoff(ev)[0]) - planet.radius,
+                                        lower=float(config.cutoff_min_altitude), scale=1e5)
+        problem.add_boundary_constraint(
+            "coast: climbing at cut-off (R.V >= 0)",
+            lambda ev: sum(r * v for r, v in zip(*cutoff(ev)[:2])) / (planet.radius * V_UNIT), lower=0.0, scale=1.0)
+        problem.add_boundary_constraint(
+            "coast: ignition at or before the apogee (E0 + dE <= pi)",
+            lambda ev: initial_eccentric_anomaly(*cutoff(ev)[:2], planet.mu, backend=ca) + ev.p[COAST_PARAMETER],
+            upper=math.pi, scale=1.0)
+    elif mode == "coast":
+        for name in COAST_START + (COAST_START_TIME,):
+            problem.add_runtime_parameter(name, 0.0, description="start of the Kepler coast (measured, drag-corrected)")
+
+        def start(ev):
+            p = [ev.p[n] for n in COAST_START]
+            return p[:3], p[3:], ev.p[COAST_START_TIME]
+
+        _add_kepler_coast(problem, mission, config, start)
+    add_orbit_insertion(problem, mission, "burn2")
+    # burn 2 is so short that its length is a flat direction (a 4 s burn on the 4 g limit and a 22 s one on
+    # the thrust floor leave the same mass to 6 digits): coast re-plans wandered along it for ~100
+    # iterations each. A tiny price on its length picks the short, near-impulsive burn.
+    m0, weight = mission.vehicle.initial_mass, config.burn2_duration_weight
+    problem.mayer(lambda ev: ev["burn2"].final.m / m0 - weight * (ev["burn2"].tf - ev["burn2"].t0))
+    return problem
+
+
+def mode_mesh(config: AscentCoastGuidanceConfig, mode: str) -> Mesh:
+    points = {"near": (config.near_points, 1), "burn1": (config.burn1_points, config.burn1_segments),
+              "burn2": (config.burn2_points, 1)}
+    return Mesh(tuple((name, PhaseMesh.uniform(*points[name])) for name in MODE_PHASES[mode]))
+
+
+# ------------------------------------------------------------------------------------------------------
+# The pre-flight plan
+# ------------------------------------------------------------------------------------------------------
+@lru_cache(maxsize=None)
+def offline_plan(aero: str, tf_min: float | None) -> Solution:
+    """The offline burn–glide–Kepler–burn optimum (:mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`,
+    20/8/10 points) of the guidance aerodynamics: seeded by Rea's single-phase bootstrap, then (``tf_min``)
+    re-solved with t_f ≥ ``tf_min`` into the long-coast basin."""
+    from ps_guidance.problems.rea import ascent_single_stage, ascent_single_stage_coast as bcb
+    from ps_guidance.problems.rea.guess import cold_start
+    single = cold_start(ascent_single_stage, 20, setup_kwargs={"aero": aero}).solution
+    plan = bcb.cold_start(None, plan=single, setup_kwargs={"aero": aero}).solution
+    if tf_min is not None:
+        long, _ = bcb.solve_on_mesh(plan, bcb.DEFAULT_POINTS, 1, aero=aero, min_final_time_s=float(tf_min))
+        if long.success:
+            plan = long
+    if not plan.success:
+        raise RuntimeError(f"offline burn-coast-burn plan failed: {plan.summary()}")
+    return plan
+
+
+# ------------------------------------------------------------------------------------------------------
+# The adapter
+# ------------------------------------------------------------------------------------------------------
+class AscentCoastGuidanceProblem(AscentFlightAdapter):
+    """The engine's adapter for burn–coast–burn guidance (module docstring)."""
+
+    def __init__(self, mission: AscentMission, config: AscentCoastGuidanceConfig = AscentCoastGuidanceConfig(), *,
+                 warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
+                 preflight: Solution | None = None):
+        super().__init__(mission, config.aero, config.q_limit_fraction)
+        self.config = config
+        self.relaxed = config.q_relaxation_weight > 0.0
+        if warm_options is None:
+            warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
+                                            ipopt=dict(config.warm_ipopt))
+        # coast and insertion re-plans are rare and small: converged, not early-exit (an "acceptable" stop,
+        # re-plan after re-plan, walked the insertion into a worse local optimum)
+        converged = WarmStartOptions(early_exit=False, mu_init=config.warm_mu_init, push=config.warm_push, tol=1e-8,
+                                     ipopt=dict(config.warm_ipopt))
+        self.problems = {mode: build_guidance_problem(mission, config, mode) for mode in MODES}
+        self.solvers = {mode: Solver(transcribe(self.problems[mode], mode_mesh(config, mode), TranscriptionOptions()),
+                                     solver_options, warm_options if mode == "boost" else converged)
+                        for mode in MODES}
+        self.mode = "boost"
+        self._preflight = preflight
+        self._last_coast_solve: float | None = None
+        self._start: np.ndarray | None = None            # Kepler start (R, V) of the coast solve being set up
+        self._commanded_attitude = None                  # engine.command_at: a coast plan starts from it
+        self.last_drag_loss_m_s = 0.0
+        self._bootstrap_pending = False
+        self.name = "rea_ascent_coast_guidance"
+
+    # -- mode -----------------------------------------------------------------------------------------
+    @property
+    def solver(self) -> Solver:
+        return self.solvers[self.mode]
+
+    @property
+    def phase_names(self) -> tuple[str, ...]:
+        return MODE_PHASES[self.mode]
+
+    def _mode_at(self, t: float, previous: Solution | None) -> str:
+        """The mode of a solve starting at ``t`` after ``previous`` (modes only move forward)."""
+        mode = self.mode
+        if previous is None:
+            return mode
+        if mode == "boost" and t >= previous.phase("burn1").tf:
+            mode = "coast"
+        if mode == "coast" and t >= previous.phase("burn2").t0:
+            mode = "insertion"
+        return mode
+
+    def bind_commands(self, command_at) -> None:
+        self._commanded_attitude = command_at
+
+    def hold_reason(self, t_start: float, previous: Solution) -> str | None:
+        mode = self._mode_at(t_start, previous)
+        if mode == "boost":
+            cutoff = previous.phase("burn1").tf
+            if cutoff - t_start < self.config.boost_hold_s:
+                return f"flying burn 1 to its planned cut-off at {cutoff:.2f} s"
+        elif mode == "coast":
+            ignition = previous.phase("burn2").t0
+            if ignition - t_start < self.config.ignition_hold_s:
+                return f"flying the coast to its planned ignition at {ignition:.2f} s"
+            if self._last_coast_solve is not None and t_start - self._last_coast_solve < self.config.coast_replan_period_s:
+                return "coasting: between coast re-plans"
+        return None
+
+    # -- drag after cut-off ---------------------------------------------------------------------------
+    def drag_loss(self, x: np.ndarray) -> float:
+        """Speed the guidance model loses to drag from state ``x`` (R, V, m; engine off, nose on the
+        air-relative velocity) until it is above ``drag_free_altitude`` and climbing, at most
+        ``drag_horizon_s`` [m/s]. The Kepler arc starts with this much less speed: the loss happens near the
+        arc's perigee, where an impulsive loss is the first-order model of it."""
+        planet, cfg = self.mission.vehicle.planet, self.config
+        mu, omega, mass = planet.mu, planet.rotation_rate, float(x[6])
+        area = self._aero.reference_area
+        r, v = np.array(x[:3], dtype=float), np.array(x[3:6], dtype=float)
+        loss, h = 0.0, cfg.drag_step_s
+
+        def accelerations(r, v):
+            altitude = float(np.linalg.norm(r)) - planet.radius
+            v_rel = v - np.array([-omega * r[1], omega * r[0], 0.0])
+            speed = float(np.linalg.norm(v_rel))
+            q = 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * speed * speed
+            mach = speed / float(self._atmosphere.speed_of_sound(max(altitude, 0.0)))
+            axial = float(np.ravel(self._aero.body_coefficients(speed, 0.0, 0.0, mach))[0])
+            drag = -q * area * axial / (mass * speed) * v_rel
+            return -mu * r / float(np.linalg.norm(r)) ** 3 + drag, float(np.linalg.norm(drag))
+
+        for _ in range(int(cfg.drag_horizon_s / h)):
+            if float(np.linalg.norm(r)) - planet.radius > cfg.drag_free_altitude and float(r @ v) > 0.0:
+                break
+            a1, d1 = accelerations(r, v)             # Heun: the drag varies slowly, the step is short
+            r2, v2 = r + h * v, v + h * a1
+            a2, d2 = accelerations(r2, v2)
+            r, v = r + 0.5 * h * (v + v2), v + 0.5 * h * (a1 + a2)
+            loss += 0.5 * h * (d1 + d2)
+        return loss
+
+    # -- set-up ---------------------------------------------------------------------------------------
+    def _names(self) -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
+        layouts = self.solver.transcribed.layouts
+        return {n: (tuple(layouts[n].state_names), tuple(layouts[n].control_names)) for n in self.phase_names}
+
+    def _cutoff_state(self, phase_guess) -> np.ndarray:
+        return np.array([phase_guess.states[n][-1] for n in STATES])
+
+    def _arc_start(self, x: np.ndarray, loss: float) -> tuple[np.ndarray, np.ndarray]:
+        v = np.asarray(x[3:6], dtype=float)
+        return np.asarray(x[:3], dtype=float), v * (1.0 - loss / float(np.linalg.norm(v)))
+
+    def initial_guess(self):
+        """The pre-flight plan's guess. Before :meth:`configure` (first=True): :func:`offline_plan` on the boost
+        mesh (primal only; ΔE of the arc from its burn-1 cut-off to its ignition). After it: that guess solved
+        with the drag loss held at 0 — the offline plan's ignition point lies on the drag-free arc, and the
+        cold solve from it with the ~3 m/s loss took 789 iterations, against 60 + a short warm finish."""
+        if self._bootstrap_pending:
+            self._bootstrap_pending = False
+            loss = self.last_drag_loss_m_s
+            self.solver.set_parameter(DRAG_LOSS, 0.0)
+            drag_free = self.solver.solve(self._offline_guess(), warm=False, max_iter=3000, costates=False)
+            self.solver.set_parameter(DRAG_LOSS, loss)
+            if drag_free.success:
+                return drag_free
+        return self._offline_guess()
+
+    def _offline_guess(self) -> Guess:
+        plan = self._preflight if self._preflight is not None else offline_plan(self.config.aero,
+                                                                                 self.config.preflight_tf_min)
+        cutoff, ignition, tf = plan.phase("burn1").tf, plan.phase("burn2").t0, plan.phase("burn2").tf
+        near_end = min(self.config.near_duration, self.config.near_fraction_cap * cutoff)
+        times = {"near": (0.0, near_end), "burn1": (near_end, cutoff), "burn2": (ignition, tf)}
+        guess = shifted_guess(plan, self.solver.transcribed.mesh, times, self._names())
+        phases = {}
+        for name, pg in guess.phases.items():
+            q = np.vstack([pg.controls[c] for c in QUATERNION])
+            q = q / np.linalg.norm(q, axis=0)
+            phases[name] = PhaseGuess(pg.t0, pg.tf, pg.states, dict(pg.controls, **{c: q[i] for i, c in
+                                                                                   enumerate(QUATERNION)}), None)
+        x = self._cutoff_state(phases["burn1"])
+        r, v = self._arc_start(x, self.drag_loss(x))
+        delta_e = eccentric_anomaly_change(r, v, ignition - cutoff, self.mission.vehicle.planet.mu)
+        return Guess(self.solver.transcribed.mesh, phases, {COAST_PARAMETER: delta_e}, None)
+
+    def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None, *,
+                  first: bool = False) -> dict[str, tuple[float, float]]:
+        self.mode = "boost" if first else self._mode_at(t0, previous)
+        solver, cfg = self.solver, self.config
+        reference = previous if previous is not None and not first else self._offline_guess()
+        self._bootstrap_pending = bool(first)
+        by_name = {name: pg for name, pg in reference.phases.items()} if isinstance(reference, Guess) else \
+            {p.name: p for p in reference.phases}
+        ignition, tf = float(by_name["burn2"].t0), float(by_name["burn2"].tf)
+        if self.mode == "boost":
+            burn1 = by_name["burn1"]
+            cutoff = float(burn1.tf)
+            x_cut = (self._cutoff_state(burn1) if isinstance(reference, Guess)
+                     else np.array([burn1.final()[n] for n in STATES]))
+            self.last_drag_loss_m_s = self.drag_loss(x_cut)
+            solver.set_parameter(DRAG_LOSS, self.last_drag_loss_m_s)
+            near_end = t0 + min(cfg.near_duration, cfg.near_fraction_cap * max(cutoff - t0, 0.0))
+            cutoff = max(cutoff, near_end + 0.5)
+            solver.fix_initial_state("near", states)
+            solver.set_time("near", t0=t0, tf=near_end)
+            solver.set_time("burn1", t0=(0.0, cfg.tf_max), tf=(near_end + 0.5, cfg.tf_max))
+            tf_low = cfg.preflight_tf_min if first and cfg.preflight_tf_min is not None else near_end + 1.0
+            solver.set_time("burn2", t0=(0.0, cfg.tf_max), tf=(tf_low, cfg.tf_max))
+            for name, value in self.liftoff_controls().items():
+                low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
+                solver.set_control_bounds("near", name, low, high, where="initial")
+            return {"near": (t0, near_end), "burn1": (near_end, cutoff), "burn2": (max(ignition, cutoff), tf)}
+        if self.mode == "coast":
+            x = np.array([states[n] for n in STATES])
+            self.last_drag_loss_m_s = self.drag_loss(x)
+            r0, v0 = self._arc_start(x, self.last_drag_loss_m_s)
+            self._start = np.concatenate([r0, v0])
+            for name, value in zip(COAST_START, self._start):
+                solver.set_parameter(name, float(value))
+            solver.set_parameter(COAST_START_TIME, float(t0))
+            solver.set_state_bounds("burn2", "m", states["m"], states["m"], where="initial")
+            e0 = float(initial_eccentric_anomaly(r0, v0, self.mission.vehicle.planet.mu))
+            solver.set_static_parameter_bounds(COAST_PARAMETER, 0.0, max(math.pi - e0, 0.0))
+            solver.set_time("burn2", t0=(t0, cfg.tf_max), tf=(t0 + 0.1, cfg.tf_max))
+            self._last_coast_solve = t0
+            return {"burn2": (max(ignition, t0 + 0.05), max(tf, ignition + 0.1))}
+        solver.fix_initial_state("burn2", states)
+        solver.set_time("burn2", t0=t0, tf=(t0 + 0.05, cfg.tf_max))
+        return {"burn2": (t0, max(tf, t0 + 0.1))}
+
+    def warm_guess(self, previous: Solution, times: Mapping[str, tuple[float, float]]) -> Guess:
+        if self.mode == "coast" and previous.nlp.layout_key == self.solver.transcribed.layout_key:
+            # coast after coast: the same NLP, and the plan has not moved (only the arc's start has, along the
+            # arc): its raw primal-dual vectors are the best warm start (10 iterations where a shifted guess
+            # took 40-100)
+            return previous
+        guess = shifted_guess(previous, self.solver.transcribed.mesh, times, self._names())
+        if self.mode != "coast":
+            return guess
+        t_start = float(self.solver.parameter_values[self.solver.transcribed.runtime_index[COAST_START_TIME]])
+        delta_e = eccentric_anomaly_change(self._start[:3], self._start[3:], max(times["burn2"][0] - t_start, 0.0),
+                                           self.mission.vehicle.planet.mu)
+        # primal only (the cold instance): the shifted duals cost 70-100 iterations per coast re-plan against
+        # 10-15 from the primal alone (measured on ours-IV; the arc start moves between re-plans and the
+        # Kepler rows' multipliers do not carry over)
+        phases = {n: PhaseGuess(pg.t0, pg.tf, pg.states, pg.controls, None) for n, pg in guess.phases.items()}
+        return Guess(guess.mesh, phases, {COAST_PARAMETER: delta_e}, None)
+
+    def relaxation(self, solution: Solution) -> float:
+        slacks = [float(np.max(p.controls[SLACK])) for p in solution.phases if SLACK in p.controls]
+        return max(slacks, default=0.0) / self.q_max if self.relaxed else 0.0
+
+    # -- commands -------------------------------------------------------------------------------------
+    @staticmethod
+    def _coast_start(solution: Solution) -> float | None:
+        """Start of a coast plan (its Kepler arc begins at the measured state), None for the other modes."""
+        value = (solution.runtime_parameters or {}).get(COAST_START_TIME)
+        return None if value is None else float(value)
+
+    def node_commands(self, solution: Solution):
+        times, thrust, quats = super().node_commands(solution)
+        start = self._coast_start(solution)
+        if start is not None and start < times[0] - 1e-6:
+            # the plan begins with the coast: zero thrust, the attitude slewing from the one commanded at its
+            # start (no jump) to the ignition attitude
+            q0 = quats[0] if self._commanded_attitude is None else np.asarray(
+                self._commanded_attitude(start).attitude, dtype=float)
+            q0 = q0 if float(q0 @ quats[0]) >= 0.0 else -q0
+            times, thrust, quats = np.r_[start, times], np.r_[0.0, thrust], np.vstack([q0, quats])
+        return times, thrust, quats
+
+    def thrust_interpolant(self, solution: Solution):
+        return PiecewiseLglInterpolant(solution, "T", start=self._coast_start(solution))
+
+
+__all__ = ["AscentCoastGuidanceConfig", "AscentCoastGuidanceProblem", "COAST_PARAMETER", "MODES", "MODE_PHASES",
+           "build_guidance_problem", "mode_mesh", "offline_plan"]
