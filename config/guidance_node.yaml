@@ -14,7 +14,7 @@ guidance_node:
     max_thrust_n: 15000.0
     # vertical_ascent: mass below which propellant is exhausted [kg]
     dry_mass_kg: 200.0
-    # pseudospectral: flight case whose guidance NLP, mesh and engine settings to use (ps-guidance fly CASE) (one of ours-IV, ours-III, rea-IV, rea-III, rea-II, rea-I)
+    # pseudospectral: flight case whose guidance NLP, mesh and engine settings to use (ps-guidance fly CASE) (one of ours-IV, ours-III, ours-IV-coast, ours-III-coast, rea-IV, rea-III, rea-II, rea-I)
     case: "ours-IV"
     # mission time between re-solves / gain updates (0 = the law's default: the case's cycle; pendulum 0.5 s; npsat1_slew 10 s; magnetic 50 s) [s]
     guidance_period_s: 0.0

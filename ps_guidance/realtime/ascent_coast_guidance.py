@@ -44,7 +44,7 @@ from ps_guidance.ocp import Free, Problem
 from ps_guidance.problems.rea.ascent_single_stage_coast import (GLIDE_MAX_THRUST_ACCELERATION_G,
                                                                 eccentric_anomaly_change, initial_eccentric_anomaly,
                                                                 kepler_arc)
-from ps_guidance.problems.rea._ascent3d import V_UNIT
+from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 

@@ -33,9 +33,8 @@ from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body
                                 terminal_constraint_residuals, truth_dynamics)
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
-from ps_guidance.problems.rea._ascent3d import (V_UNIT, add_roll_constraint, aero_model, ascent_flight_quantities,
-                                                ascent_rates, smooth_atmosphere)
-from ps_guidance.problems.rea._nlp import NlpExtras, apply_extras
+from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_roll_constraint, aero_model, apply_extras,
+                                                   ascent_flight_quantities, ascent_rates, smooth_atmosphere)
 from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
@@ -226,7 +225,7 @@ def long_coast_seed(short: Solution, aero: str, tf_min: float, points: int = 20,
     """Rea's thesis problem re-solved with t_f ≥ ``tf_min``, continued from the short-coast ``short``
     (primal only); ``short`` itself when that solve fails."""
     from ps_guidance.problems.rea import ascent_single_stage
-    from ps_guidance.problems.rea._nlp import build_solver
+    from ps_guidance.problems.rea.ascent_model import build_solver
     from ps_guidance.problems.rea.guess import make_mesh, primal_guess
     problem = ascent_single_stage.setup(aero=aero, tf_min=tf_min)
     mesh = make_mesh(problem, points, segments)

@@ -51,7 +51,7 @@ from ps_guidance.ros.dds_guard import require_loopback
 from ps_guidance.realtime.types import CommandStatus
 from ps_guidance.ros.parameters import ParameterSpec
 
-FLIGHT_CASES = ("ours-IV", "ours-III", "rea-IV", "rea-III", "rea-II", "rea-I")
+FLIGHT_CASES = ("ours-IV", "ours-III", "ours-IV-coast", "ours-III-coast", "rea-IV", "rea-III", "rea-II", "rea-I")
 
 GUIDANCE_PARAMETERS = (
     ParameterSpec("law", str, "vertical_ascent", "guidance law / engine to run",
