@@ -2,8 +2,9 @@
 I-IV next to ours, and a dispersed sweep.
 
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
-    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20
-    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
 
 Prints for every flight the thesis-format figures, max q / acceleration between nodes, solve-time median
@@ -194,6 +195,7 @@ def main() -> int:
     parser.add_argument("--seed0", type=int, default=0)
     parser.add_argument("--base", default="ours-IV-dispersed")
     parser.add_argument("--periods", type=float, nargs="*", default=[1.0, 0.5, 0.25])
+    parser.add_argument("--period-case", default="ours-IV", help="period: the case whose cycle is swept")
     parser.add_argument("--clock", choices=("wall", "thread_cpu"), default="wall",
                         help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine)")
     parser.add_argument("--jobs", type=int, default=1, help="dispersed: flights in parallel processes")
@@ -245,13 +247,13 @@ def main() -> int:
         print(load())
     else:
         for period in args.periods:
-            case = case_named("ours-IV")
+            case = case_named(args.period_case)
             budget = min(case.wall_budget_s, 0.4 * period)
             case = replace(case, cycle_s=period, wall_budget_s=budget,
                            engine=replace(case.engine, latency_s=budget, deadline_clock=args.clock),
-                           name=f"ours-IV@{period}s")
+                           name=f"{args.period_case}@{period}s")
             report = report_of(fly(case))
-            mark = yardsticks("tabular", report)
+            mark = yardsticks(case.truth_aero, report)
             print(f"period {period} s: " + json.dumps(report.to_json()), flush=True)
             print(f"period {period} s (budget {1e3 * budget:.0f} ms): mass {mark['vs_basin_pct']:+.3f} % vs "
                   f"{mark['basin_optimum']:.6f}; targets {targets(report, mark['basin_optimum'], args.clock)}",

@@ -69,7 +69,10 @@ class AscentCoastGuidanceConfig:
     min_thrust_acceleration_g : thrust floor of both burns, T ≥ a·m (a burn cannot hide a coast).
     cutoff_min_altitude, ignition_min_altitude : the coast's ends [m] (the arc is drag-free).
     drag_free_altitude, drag_horizon_s, drag_step_s : the drag loss after cut-off (:meth:`drag_loss`) is
-        integrated until the vehicle climbs above this altitude (at most this long, in these steps). Why:
+        integrated until the vehicle climbs above this altitude (at most this long), in these steps (5x
+        above 150 km; 4 s: within 0.004 m/s of 0.5 s steps, 3 ms a call). 250 km: with 130 km the flown
+        apogee ended 0.7 km low (the drag between 130 and 250 km takes 0.3 km of it, ours-III-coast).
+        Why a drag loss at all:
         the cut-off is near the arc's perigee at ~97 km and the vehicle climbs through thin air for ~250 s,
         losing ~3 m/s; a drag-free arc sees that only afterwards, as an apogee ~10 km low, which one
         insertion burn pays for dearly (re-planned 20–50 s burns, −7 % final mass, in the first version).
@@ -91,9 +94,9 @@ class AscentCoastGuidanceConfig:
     burn1_segments: int = 1
     burn2_points: int = 6
     burn2_duration_weight: float = 1e-7
-    drag_free_altitude: float = 130e3
-    drag_horizon_s: float = 900.0
-    drag_step_s: float = 2.0
+    drag_free_altitude: float = 250e3
+    drag_horizon_s: float = 1500.0
+    drag_step_s: float = 4.0
     aero: str = "simplified"
     q_relaxation_weight: float = 1.0
     q_limit_fraction: float = 0.99
@@ -321,7 +324,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         mu, omega, mass = planet.mu, planet.rotation_rate, float(x[6])
         area = self._aero.reference_area
         r, v = np.array(x[:3], dtype=float), np.array(x[3:6], dtype=float)
-        loss, h = 0.0, cfg.drag_step_s
+        loss = 0.0
 
         def accelerations(r, v):
             altitude = float(np.linalg.norm(r)) - planet.radius
@@ -333,10 +336,15 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             drag = -q * area * axial / (mass * speed) * v_rel
             return -mu * r / float(np.linalg.norm(r)) ** 3 + drag, float(np.linalg.norm(drag))
 
-        for _ in range(int(cfg.drag_horizon_s / h)):
-            if float(np.linalg.norm(r)) - planet.radius > cfg.drag_free_altitude and float(r @ v) > 0.0:
+        elapsed = 0.0
+        while elapsed < cfg.drag_horizon_s:
+            altitude = float(np.linalg.norm(r)) - planet.radius
+            if altitude > cfg.drag_free_altitude and float(r @ v) > 0.0:
                 break
-            a1, d1 = accelerations(r, v)             # Heun: the drag varies slowly, the step is short
+            # Heun: the drag varies slowly; 5x the step once the air is thinner than at the cut-off by e^-10
+            h = cfg.drag_step_s * (5.0 if altitude > 150e3 else 1.0)
+            elapsed += h
+            a1, d1 = accelerations(r, v)
             r2, v2 = r + h * v, v + h * a1
             a2, d2 = accelerations(r2, v2)
             r, v = r + 0.5 * h * (v + v2), v + 0.5 * h * (a1 + a2)
