@@ -239,10 +239,23 @@ def main(args: list[str] | None = None) -> int:
                     t = cutoff_at
                     end = "guidance cutoff"
                     break
+                off_at = getattr(cmd, "engine_off_time", math.nan) if cmd is not None else math.nan
+                if not (math.isfinite(off_at) and hasattr(self.scenario, "engine_off")
+                        and t_cycle_start < off_at < t_cycle_start + p["cycle_s"]):
+                    off_at = math.inf
                 for i in range(n_steps):
                     acting = previous_control if i < delay_steps else control
-                    x = rk4_step(self.scenario.derivative, t_cycle_start + i * h, x, acting, h)
-                    q_pa, accel_g = self.scenario.monitor(t_cycle_start + (i + 1) * h, x, acting)
+                    a, b = t_cycle_start + i * h, t_cycle_start + (i + 1) * h
+                    if a < off_at < b:
+                        # a coast begins inside this step: burn exactly up to it, then engine off
+                        x = rk4_step(self.scenario.derivative, a, x, acting, off_at - a)
+                        acting = self.scenario.engine_off(acting)
+                        x = rk4_step(self.scenario.derivative, off_at, x, acting, b - off_at)
+                    else:
+                        if a >= off_at:
+                            acting = self.scenario.engine_off(acting)
+                        x = rk4_step(self.scenario.derivative, a, x, acting, h)
+                    q_pa, accel_g = self.scenario.monitor(b, x, acting)
                     max_q, max_accel = max(max_q, q_pa), max(max_accel, accel_g)
                 cycles += 1
                 t = t_start + cycles * p["cycle_s"]   # no drift from summing steps: cycle k is at k * cycle_s

@@ -128,6 +128,10 @@ class ReaSingleStageAscent:
         q = command.attitude
         return np.array([command.thrust, q.x, q.y, q.z, q.w])
 
+    def engine_off(self, control: np.ndarray) -> np.ndarray:
+        """``control`` with the engine off (a command's ``engine_off_time`` inside a cycle)."""
+        return np.array([0.0, *control[1:]])
+
     def derivative(self, t: float, x: np.ndarray, control: np.ndarray) -> np.ndarray:
         from ps_guidance.models import truth_dynamics
 

@@ -51,3 +51,9 @@ float64[] control_values
 # commands cuts the engine at this instant instead of at the next command, so insertion accuracy does
 # not depend on the command period (at 4 g, 0.1 s of extra burn is 39 m/s).
 float64 cutoff_time
+
+# Scheduled engine-off (mid-flight): mission time, s, at which the current burn ends and a coast begins
+# (the flight goes on; a later command re-ignites). NaN when the plan has no cut-off before its end. A
+# vehicle that integrates between commands turns the engine off at this instant instead of at the next
+# command: at 4 g, 0.1 s of extra burn before a coast is 4 m/s, i.e. ~14 km of apogee.
+float64 engine_off_time

@@ -161,7 +161,7 @@ def run_demo(args) -> int:
 
         case = case_named(args.case)
         sim_params.update(scenario="rea_single_stage", truth_aero=case.truth_aero, cycle_s=args.cycle or 0.1,
-                          step_s=min(0.02, args.cycle or 0.1), t_final_s=1500.0, command_timeout_s=60.0)
+                          step_s=min(0.02, args.cycle or 0.1), t_final_s=case.max_time_s, command_timeout_s=60.0)
         guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
                                stale_after_s=30.0)
         if args.realtime is None:

@@ -151,5 +151,5 @@ def case_named(name: str, seed: int | None = None) -> FlightCase:
     return case if seed is None else draw_dispersions(case, seed)
 
 
-__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_COAST_GUIDANCE", "OURS_ENGINE", "OURS_GUIDANCE", "case_named",
-           "draw_dispersions"]
+__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
+           "OURS_GUIDANCE", "case_named", "draw_dispersions"]

@@ -66,7 +66,11 @@ class AscentCoastGuidanceConfig:
     burn2_duration_weight : price of burn 2's length [m_o per s] in the objective (see the builder).
     q_relaxation_weight, q_limit_fraction : as :class:`~.ascent_guidance.AscentGuidanceConfig`.
     fix_roll : pin the roll about the thrust axis (a flat direction; see ``AscentGuidanceConfig``).
-    min_thrust_acceleration_g : thrust floor of both burns, T ≥ a·m (a burn cannot hide a coast).
+    min_thrust_acceleration_g : thrust floor of burn 1, T ≥ a·m (a burn cannot hide a coast).
+    burn2_min_thrust_acceleration_g : burn 2's floor. Why lower: when the flown apogee ends a little below
+        the target, the one insertion burn must start while still climbing and last until the target
+        radius; with burn 1's 0.5 g floor such a burn wasted ~450 m/s (a coast re-plan over DDS jumped from
+        0.0429 to 0.0369), with 0.02 g it can be long and gentle.
     cutoff_min_altitude, ignition_min_altitude : the coast's ends [m] (the arc is drag-free).
     drag_free_altitude, drag_horizon_s, drag_step_s : the drag loss after cut-off (:meth:`drag_loss`) is
         integrated until the vehicle climbs above this altitude (at most this long), in these steps (5x
@@ -102,6 +106,7 @@ class AscentCoastGuidanceConfig:
     q_limit_fraction: float = 0.99
     fix_roll: bool = True
     min_thrust_acceleration_g: float = 0.5
+    burn2_min_thrust_acceleration_g: float = 0.02
     cutoff_min_altitude: float = 80e3
     ignition_min_altitude: float = 120e3
     near_fraction_cap: float = 0.5
@@ -176,7 +181,9 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
         add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=fixed_start,
                          q_max=q_max if atmospheric else None,
                          q_relaxation_weight=config.q_relaxation_weight if atmospheric else 0.0,
-                         fix_roll=config.fix_roll, min_thrust_acceleration=floor)
+                         fix_roll=config.fix_roll,
+                         min_thrust_acceleration=(floor if name != "burn2" else
+                                                  config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
     if mode == "boost":
         problem.link("near", "burn1", continuous=list(STATES))

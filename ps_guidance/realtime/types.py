@@ -94,6 +94,7 @@ class Command:
     phase_index: int = 0
     controls: dict[str, float] = field(default_factory=dict)
     cutoff_time: float = float("nan")   # s mission time of the scheduled engine cutoff (NaN: none)
+    engine_off_time: float = float("nan")   # s mission time the current burn ends before a coast (NaN: none)
 
     def __post_init__(self):
         object.__setattr__(self, "thrust_direction", _frozen_array(self.thrust_direction, 3))

@@ -84,6 +84,7 @@ def command_to_msg(command: Command, stamp: Time, frame_id: str) -> GuidanceComm
     msg.control_names = list(command.controls.keys())
     msg.control_values = [float(v) for v in command.controls.values()]
     msg.cutoff_time = float(command.cutoff_time)
+    msg.engine_off_time = float(command.engine_off_time)
     return msg
 
 
@@ -95,6 +96,7 @@ def msg_to_command(msg: GuidanceCommand) -> Command:
         reason=msg.status_reason, plan_id=msg.plan_id, plan_age=msg.plan_age,
         state_sequence=msg.state_sequence, state_age=msg.state_age, phase_index=msg.phase_index,
         controls=dict(zip(msg.control_names, msg.control_values)), cutoff_time=msg.cutoff_time,
+        engine_off_time=msg.engine_off_time,
     )
 
 

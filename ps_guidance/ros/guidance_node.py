@@ -112,8 +112,12 @@ class EngineLaw:
         plan = self.engine.current_plan
         plan_age = 0.0 if plan is None else t - float(plan.snapshot.times[0])
         cutoff = getattr(plan, "cutoff_time", None) if plan is not None else None
+        # the next coast of a powered command: the simulator turns the engine off there, between commands
+        coasts = getattr(plan, "coasts", ()) if plan is not None and command.thrust > 0.0 else ()
+        engine_off = min((c.start for c in coasts if c.start > t), default=float("nan"))
         return replace(command, state_sequence=state.sequence, phase_index=state.phase_index, plan_age=plan_age,
-                       cutoff_time=float("nan") if cutoff is None else float(cutoff))
+                       cutoff_time=float("nan") if cutoff is None else float(cutoff),
+                       engine_off_time=float(engine_off))
 
 
 class PendulumLaw(EngineLaw):
