@@ -49,7 +49,8 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
 
 def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight):
     engine = coast_flight.engine
-    assert engine.problem.mode == "insertion"
+    # burn 2 (~3 s) is shorter than the engine's terminal phase: the last re-plans are coast plans
+    assert engine.problem.mode in ("coast", "insertion")
     statuses = coast_flight.command_status
     coast = statuses == int(CommandStatus.COAST)
     assert coast.sum() * coast_flight.case.step_s > 1500.0      # the engine is off for > 1500 s
@@ -61,26 +62,34 @@ def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight
     assert sum(r.deadline_missed for r in solved) <= 0.01 * len(solved)
 
 
-def test_commanded_attitude_stays_unit_and_continuous_over_the_coast(coast_flight):
-    engine = coast_flight.engine
-    times = coast_flight.times[coast_flight.command_status == int(CommandStatus.COAST)]
-    # the plan being flown now only covers its own span: check the coast of the last plans
-    t = np.linspace(times[-1] - 200.0, times[-1], 401)
-    quats = np.array([engine.command_at(x).attitude for x in t])
+def test_commanded_attitude_stays_unit_and_continuous_over_the_coast():
+    """Mid-coast (800 s, a coast plan after coast plans): the plan's own coast command and the switch from the
+    plan before it."""
+    case = replace(CASES["ours-III-coast"], engine=replace(OURS_ENGINE, deadline_clock="thread_cpu"))
+    plan, previous = fly(case, stop_time=800.0).engine._active
+    assert plan.snapshot.problem == "rea_ascent_coast_guidance" and plan.coasts
+    coast = plan.coasts[0]
+    assert coast.start == pytest.approx(plan.t_start) and coast.end > 2000.0
+    t = np.linspace(coast.start, coast.end, 2001)
+    quats = np.array([plan.command(x).attitude for x in t])
+    assert all(plan.command(x).status == CommandStatus.COAST and plan.command(x).thrust == 0.0 for x in t[::50])
     assert np.allclose(np.linalg.norm(quats, axis=1), 1.0, atol=1e-9)
     assert np.all(np.sum(quats[1:] * quats[:-1], axis=1) > math.cos(math.radians(1.0) / 2.0))
+    # the coast plan took over from the attitude the previous plan was commanding (no jump at the switch)
+    q_new, q_old = plan.command(plan.t_start).attitude, previous.command(plan.t_start).attitude
+    assert abs(float(np.dot(q_new, q_old))) > math.cos(math.radians(0.01) / 2.0)
 
 
 def test_modes_phases_and_drag_loss():
     adapter = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig())
     assert {m: tuple(p.name for p in adapter.problems[m].phases) for m in MODE_PHASES} == MODE_PHASES
     assert adapter.problems["coast"].runtime_parameters and not adapter.problems["insertion"].static_parameters
-    # drag after a ~97 km cut-off at orbital speed: a few m/s (the flight plans ~3.8); none from 200 km up
+    # drag after a ~97 km cut-off at orbital speed: a few m/s (the flight plans ~3.8); none from 300 km up
     start = launch_initial_state(REA_SINGLE_STAGE_GUIDANCE.launch_site, REA_SINGLE_STAGE_GUIDANCE.vehicle.planet)
     up = start.position / np.linalg.norm(start.position)
     east = np.cross([0.0, 0.0, 1.0], up)
     east /= np.linalg.norm(east)
-    for altitude, low, high in ((97e3, 1.0, 10.0), (200e3, 0.0, 1e-6)):
+    for altitude, low, high in ((97e3, 1.0, 10.0), (300e3, 0.0, 1e-9)):
         r = up * (6371e3 + altitude)
         v = 7800.0 * (math.cos(math.radians(2.0)) * east + math.sin(math.radians(2.0)) * up)
         assert low <= adapter.drag_loss(np.concatenate([r, v, [17e3]])) <= high
