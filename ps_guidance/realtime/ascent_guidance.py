@@ -30,11 +30,12 @@ import numpy as np
 
 from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body_to_inertial_components,
                                 launch_initial_state, quaternion_norm_squared, sensed_acceleration_squared,
-                                terminal_constraint_residuals, truth_dynamics)
+                                truth_dynamics)
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
-from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_roll_constraint, aero_model, apply_extras,
-                                                   ascent_flight_quantities, ascent_rates, smooth_atmosphere)
+from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_orbit_insertion, add_roll_constraint,
+                                                   aero_model, apply_extras, ascent_flight_quantities, ascent_rates,
+                                                   smooth_atmosphere)
 from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
@@ -182,22 +183,6 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     elif lagrange_terms:
         phase.lagrange(lambda t, x, u, p: sum(term(t, x, u, p) for term in lagrange_terms))
     return phase
-
-
-def add_orbit_insertion(problem: Problem, mission: AscentMission, last: str) -> None:
-    """The terminal rows eqs. 6.30–6.37 at the end of phase ``last`` and the objective m_f/m_o."""
-    target = mission.target
-    scales = (target.radius ** 2, target.speed ** 2, target.radius * target.speed, target.radius * target.speed)
-    labels = ("burnout radius |R|^2 = R_f^2", "burnout speed |V|^2 = V_f^2",
-              "burnout flight-path angle R.V = R_f V_f sin(gamma_f)",
-              "burnout inclination h_z = R_f V_f cos(gamma_f) cos(i_f)")
-    for k, (label, scale) in enumerate(zip(labels, scales)):
-        problem.add_boundary_constraint(
-            label, (lambda k, scale: lambda ev: terminal_constraint_residuals(
-                ev[last].final.rx, ev[last].final.ry, ev[last].final.rz, ev[last].final.vx, ev[last].final.vy,
-                ev[last].final.vz, target)[k] / scale)(k, scale), equals=0.0, scale=1.0)
-    m0 = mission.vehicle.initial_mass
-    problem.mayer(lambda ev: ev[last].final.m / m0)
 
 
 def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:

@@ -7,6 +7,14 @@ from __future__ import annotations
 from ._ascent3d import (CONTROLS, STATES, V_UNIT, add_roll_constraint, aero_model, ascent_flight_quantities,
                         ascent_rates, smooth_atmosphere)
 from ._nlp import NlpExtras, apply_extras, build_solver
+from .ascent_single_stage_coast import _add_orbit_insertion
 
-__all__ = ["CONTROLS", "NlpExtras", "STATES", "V_UNIT", "add_roll_constraint", "aero_model",
+
+def add_orbit_insertion(problem, mission, last: str) -> None:
+    """The terminal rows eqs. 6.30–6.37 of ``mission``'s target at the end of phase ``last`` and the
+    objective, maximise the final mass over the lift-off mass."""
+    _add_orbit_insertion(problem, mission=mission, last=last)
+
+
+__all__ = ["CONTROLS", "NlpExtras", "STATES", "V_UNIT", "add_orbit_insertion", "add_roll_constraint", "aero_model",
            "ascent_flight_quantities", "ascent_rates", "apply_extras", "build_solver", "smooth_atmosphere"]
