@@ -67,12 +67,11 @@ class AscentCoastGuidanceConfig:
     q_relaxation_weight, q_limit_fraction : as :class:`~.ascent_guidance.AscentGuidanceConfig`.
     fix_roll : pin the roll about the thrust axis (a flat direction; see ``AscentGuidanceConfig``).
     min_thrust_acceleration_g : thrust floor of burn 1, T ≥ a·m (a burn cannot hide a coast).
-    burn2_min_thrust_acceleration_g : burn 2's floor. Why lower: when the flown apogee ends a little below
-        the target, the one insertion burn must start while still climbing and last until the target
-        radius; with burn 1's 0.5 g floor such a burn wasted ~450 m/s (a coast re-plan over DDS jumped from
-        0.0429 to 0.0369), with 0.05 g it can be long and gentle. Not lower: the engine flies thrust below
-        its coast threshold (1e-3 T_max = 4.5 kN, 0.028 g at burn 2's mass) as a coast, and with 0.02 g
-        parts of an insertion burn were commanded as COAST.
+    burn2_min_thrust_acceleration_g : burn 2's floor (default: burn 1's). Lower floors were tried: 0.02 g lets
+        the insertion be a long gentle burn when the apogee ends a little below the target (over DDS, before
+        ``engine_off_time``, a 0.5 g coast re-plan had jumped from 0.0429 to 0.0369 there), but parts of it
+        fell below the engine's coast threshold (1e-3 T_max ≈ 0.028 g) and were commanded as COAST; with
+        0.05 g the speed cutoff of the slow final burn overshot by 0.64 m/s (ours-III-coast in CI).
     cutoff_min_altitude, ignition_min_altitude : the coast's ends [m] (the arc is drag-free).
     drag_free_altitude, drag_horizon_s, drag_step_s : the drag loss after cut-off (:meth:`drag_loss`) is
         integrated until the vehicle climbs above this altitude (at most this long), in these steps (5x
@@ -108,7 +107,7 @@ class AscentCoastGuidanceConfig:
     q_limit_fraction: float = 0.99
     fix_roll: bool = True
     min_thrust_acceleration_g: float = 0.5
-    burn2_min_thrust_acceleration_g: float = 0.05
+    burn2_min_thrust_acceleration_g: float = 0.5
     cutoff_min_altitude: float = 80e3
     ignition_min_altitude: float = 120e3
     near_fraction_cap: float = 0.5

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from ps_guidance.flight import fly, report_of
-from ps_guidance.flight.cases import CASES, OURS_ENGINE
+from ps_guidance.flight.cases import CASES
 from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE, launch_initial_state
 from ps_guidance.realtime.ascent_coast_guidance import (MODE_PHASES, AscentCoastGuidanceConfig,
                                                         AscentCoastGuidanceProblem)
@@ -23,11 +23,16 @@ from ps_guidance.realtime.types import CommandStatus
 LONG_COAST_OPTIMUM_SIMPLIFIED = 0.0422613
 
 
+def untimed(name: str):
+    """``name`` without re-plan deadlines: every re-solve runs to IPOPT's (early-exit) convergence, so the
+    flight does not depend on the machine's load (with 0.2 s deadlines the same test saw e from 6e-6 to
+    1.3e-4 between runs; timing belongs to bench/bench_realtime.py)."""
+    return replace(CASES[name], wall_budget_s=None)
+
+
 @pytest.fixture(scope="module")
 def coast_flight():
-    # deadlines on the re-plan thread's CPU clock: the suite shares two cores with other jobs
-    case = replace(CASES["ours-III-coast"], engine=replace(OURS_ENGINE, deadline_clock="thread_cpu"))
-    return fly(case)
+    return fly(untimed("ours-III-coast"))
 
 
 def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
@@ -39,11 +44,11 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
     assert report.eccentricity < 1e-4
     assert abs(report.inclination_deg - math.degrees(target.inclination)) < 1e-3
     assert report.max_q_pa <= 1.01 * 15e3
-    # Measured on this machine (session 3): -0.47, -0.66, -1.39 and -3.2 % against the optimum in four flights
-    # (the spread follows which re-plans end FEASIBLE at the soft deadline, i.e. the load; the single-phase
-    # guidance: -2.4 %). The issue's 0.5 % is therefore not asserted; a broken coast (drag-free arc,
-    # ignition flipping across the apogee) ended at -6 to -23 %.
-    assert report.final_mass_fraction >= 0.965 * LONG_COAST_OPTIMUM_SIMPLIFIED
+    # With 0.2 s deadlines the flights measured -0.47 to -3.2 % (docs/realtime.md; the single-phase guidance:
+    # -2.4 %), untimed -3.4 % (0.040831: converged re-solves do not fly a better ascent; the closed loop
+    # switches between neighbouring local optima). Not the issue's 0.5 %: a regression bound only; a broken
+    # coast (drag-free arc, ignition flipping across the apogee) ended at -6 to -23 %.
+    assert report.final_mass_fraction >= 0.96 * LONG_COAST_OPTIMUM_SIMPLIFIED
     assert report.final_time_s > 2000.0                          # it flew the long coast
 
 
@@ -58,15 +63,13 @@ def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight
     # coasting cycles are holds (no NLP), a coast re-plan every coast_replan_period_s
     held = [r for r in engine.records if not r.solved]
     assert len(held) > 1000
-    solved = [r for r in engine.records if r.solved]
-    assert sum(r.deadline_missed for r in solved) <= 0.01 * len(solved)
+    assert all(r.status != CommandStatus.SOLVER_FAILED for r in engine.records)
 
 
 def test_commanded_attitude_stays_unit_and_continuous_over_the_coast():
     """Mid-coast (800 s, a coast plan after coast plans): the plan's own coast command and the switch from the
     plan before it."""
-    case = replace(CASES["ours-III-coast"], engine=replace(OURS_ENGINE, deadline_clock="thread_cpu"))
-    plan, previous = fly(case, stop_time=800.0).engine._active
+    plan, previous = fly(untimed("ours-III-coast"), stop_time=800.0).engine._active
     assert plan.snapshot.problem == "rea_ascent_coast_guidance" and plan.coasts
     coast = plan.coasts[0]
     assert coast.start == pytest.approx(plan.t_start) and coast.end > 2000.0
