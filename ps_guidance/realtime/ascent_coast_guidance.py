@@ -427,9 +427,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             solver.set_time("burn1", t0=(0.0, cfg.tf_max), tf=(near_end + 0.5, cfg.tf_max))
             tf_low = cfg.preflight_tf_min if first and cfg.preflight_tf_min is not None else near_end + 1.0
             solver.set_time("burn2", t0=(0.0, cfg.tf_max), tf=(tf_low, cfg.tf_max))
-            for name, value in self.liftoff_controls().items():
-                low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
-                solver.set_control_bounds("near", name, low, high, where="initial")
+            self.bound_first_controls(solver, "near", first)
             return {"near": (t0, near_end), "burn1": (near_end, cutoff), "burn2": (max(ignition, cutoff), tf)}
         if self.mode == "coast":
             x = np.array([states[n] for n in STATES])

@@ -249,6 +249,13 @@ class AscentFlightAdapter(GuidanceProblem):
         q = self._liftoff.quaternion
         return {"T": self.max_thrust, "qx": q[0], "qy": q[1], "qz": q[2], "qw": q[3]}
 
+    def bound_first_controls(self, solver: Solver, phase: str, first: bool) -> None:
+        """The first node's controls: fixed to the lift-off values for the pre-flight solve (Rea eq. 6.51),
+        free within their bounds for re-solves."""
+        for name, value in self.liftoff_controls().items():
+            low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
+            solver.set_control_bounds(phase, name, low, high, where="initial")
+
     # -- set-up ---------------------------------------------------------------------------------------
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
         values = dict(zip(("rx", "ry", "rz"), map(float, state.position)))
@@ -404,9 +411,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
         else:
             solver.set_time("near", t0=t0, tf=times["near"][1])
             solver.set_time("far", t0=(0.0, self.config.tf_max), tf=tf_bounds)
-        for name, value in self.liftoff_controls().items():
-            low, high = (value, value) if first else ((0.0, self.max_thrust) if name == "T" else (-1.0, 1.0))
-            solver.set_control_bounds(first_phase, name, low, high, where="initial")
+        self.bound_first_controls(solver, first_phase, first)
         return times
 
     def relaxation(self, solution: Solution) -> float:

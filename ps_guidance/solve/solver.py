@@ -103,7 +103,7 @@ class WarmStartOptions:
 class _ZeroDefault(dict):
     """Dual densities by row name; a missing row reads as zeros shaped like the others."""
 
-    def __init__(self, densities, _unused=0):
+    def __init__(self, densities):
         super().__init__(densities)
         self._like = next(iter(densities.values())) if densities else np.zeros(0)
 
