@@ -7,8 +7,10 @@
   medians from the nominal closed loop, beside Yan's column; targets outer warm ≤ 20 ms, inner ≤ 2 ms (32).
 * slew: Yan's 32-point free-t0 optimum; then the real-time study on the segmented NLP: ``--starts`` start
   times over one orbit, the guidance's forward warm chain, a cold multi-start at every (``--cold-every``-th)
-  start and a backward warm chain (skip with ``--no-backward``), each judged against the others;
-  ``--png`` draws the slew-time curve. Targets: warm ≤ 150 ms median, cold ≤ 3 s, ≥ 99 % optimal.
+  start (3 s CPU budget) and a backward warm chain (skip with ``--no-backward``), and the branch pool
+  (``BranchPool``, stepped forward only), each judged against the best of the others (and, an extra row,
+  against the best of all kinds); ``--png`` draws the slew-time curve. Targets: warm ≤ 150 ms median,
+  cold ≤ 3 s, ≥ 99 % optimal.
 * law: PS control law vs Riccati (30 points), speed ratio.
 """
 from __future__ import annotations
@@ -125,7 +127,9 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
     row("solve wall mean", "0.45 s", "19 s", "solve_time_mean_s", seconds)
     row("solve wall p90", "", "", "solve_time_p90_s", seconds)
     row("solve wall max", "", "", "solve_time_max_s", seconds)
+    row("optimal vs best of all kinds", "", "", "envelope_fraction", percent)
     row("CPU median", "", "", "cpu_time_median_s", seconds)
+    row("CPU p90", "", "", "cpu_time_p90_s", seconds)
     row("iterations median", "", "", "iterations_median", lambda v: f"{v:.0f}")
     row("iterations p90", "", "", "iterations_p90", lambda v: f"{v:.0f}")
     print(f"  slew time over the orbit {summary['slew_time_min_s']:.1f}-{summary['slew_time_max_s']:.1f} s "
@@ -134,8 +138,24 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
     if branch.size:
         summary["pool_branch_solve_median_s"] = float(np.median(branch))
         summary["pool_branch_solve_p90_s"] = float(np.percentile(branch, 90))
-        print(f"  warm-pool: one branch re-solve median {1e3 * np.median(branch):.0f} ms, p90 "
-              f"{1e3 * np.percentile(branch, 90):.0f} ms over {branch.size} re-solves; the row above is the whole step")
+        print(f"  warm-pool: one tracking re-solve median {1e3 * np.median(branch):.0f} ms wall, p90 "
+              f"{1e3 * np.percentile(branch, 90):.0f} ms over {branch.size} re-solves; the rows above are the whole step")
+    if sweep.pool_steps:
+        steps = sweep.pool_steps
+        leader = np.array([s["leader_cpu_s"] for s in steps])
+        solves = np.array([s["solves"] for s in steps])
+        sources = {}
+        for s in steps:
+            key = (s["source"] or "none").split()[0]
+            sources[key] = sources.get(key, 0) + 1
+        summary["pool_leader_cpu_median_s"] = float(np.median(leader))
+        summary["pool_leader_cpu_p90_s"] = float(np.percentile(leader, 90))
+        summary["pool_solves_per_step_median"] = float(np.median(solves))
+        summary["pool_flown_plan_source"] = sources
+        summary["pool_steps"] = steps
+        print(f"  warm-pool: leader re-solve (first flyable plan of a step) CPU median {1e3 * np.median(leader):.0f} ms, "
+              f"p90 {1e3 * np.percentile(leader, 90):.0f} ms; {np.median(solves):.0f} solves per step (median); "
+              f"flown plan from {', '.join(f'{k} {v}' for k, v in sorted(sources.items()))}")
     warm = summary["warm-forward"]
     print(f"  targets: warm median {1e3 * warm['solve_time_median_s']:.0f} ms <= 150 ms: "
           f"{warm['solve_time_median_s'] <= 0.15} (x{YAN_SLEW['warm_mean_s'] / warm['solve_time_mean_s']:.1f} "
@@ -144,7 +164,8 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
     if "warm-pool" in summary:
         pool = summary["warm-pool"]
         print(f"  branch pool: optimal {100 * pool['optimal_fraction']:.1f} % >= 99 %: {pool['optimal_fraction'] >= 0.99}; "
-              f"step median {1e3 * pool['solve_time_median_s']:.0f} ms")
+              f"step CPU median {1e3 * pool['cpu_time_median_s']:.0f} ms, p90 {1e3 * pool['cpu_time_p90_s']:.0f} ms "
+              f"(wall median {1e3 * pool['solve_time_median_s']:.0f} ms)")
     if "cold" in summary:
         cold = summary["cold"]
         print(f"  cold median {cold['solve_time_median_s']:.2f} s <= 3 s: {cold['solve_time_median_s'] <= 3.0} "

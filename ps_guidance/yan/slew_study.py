@@ -15,7 +15,8 @@ Classification (:class:`SweepResult`): a solve is **optimal** when its slew time
 converge. Yan's reference is the lower envelope of his cold starts; ours never includes the kind judged.
 
 The real-time re-solves (issue 7) use a segmented NLP (:class:`RealTimeSlew`), a branch-tracking guidance
-(:class:`BranchPool`) and :func:`real_time_sweep`; docs/yan.md §2 has the measurements.
+(:class:`BranchPool`: several branches, polishing, exploration from a library of plans of earlier start
+times) and :func:`real_time_sweep`; docs/yan.md §2 has the measurements.
 """
 from __future__ import annotations
 
@@ -91,7 +92,8 @@ class SweepResult:
     start_times: np.ndarray
     records: list = field(default_factory=list)
     optimal_tolerance: float = 2e-3
-    branch_solve_times: list = field(default_factory=list)    # each warm re-solve of the branch pool (s)
+    branch_solve_times: list = field(default_factory=list)    # each tracking re-solve of the branch pool (s)
+    pool_steps: list = field(default_factory=list)            # the branch pool's per-step figures
 
     def by_kind(self, kind: str) -> list[SweepRecord]:
         return [r for r in self.records if r.kind == kind]
@@ -113,13 +115,17 @@ class SweepResult:
         """optimal: within ``optimal_tolerance`` of the independent reference (or shorter); feasible only:
         converged but longer; failed: not converged. ``no_reference``: start times where no other kind
         converged (counted optimal if this kind converged); ``shorter_than_reference``: this kind beat the
-        reference by more than the tolerance (the reference missed the optimum there)."""
+        reference by more than the tolerance (the reference missed the optimum there). An extra column,
+        ``envelope_fraction``: within the tolerance of the best of *all* kinds, this one included (the
+        reference of the other kinds can itself be a local branch)."""
         reference = self.best(exclude=kind)
+        envelope = self.best()
         index = {float(t): i for i, t in enumerate(self.start_times)}
         records = self.by_kind(kind)
-        optimal = feasible = failed = no_reference = shorter = 0
+        optimal = feasible = failed = no_reference = shorter = on_envelope = 0
         for r in records:
             ref = reference[index[r.start_s]]
+            on_envelope += bool(r.success and r.slew_time_s <= envelope[index[r.start_s]] * (1 + self.optimal_tolerance))
             if not r.success:
                 failed += 1
             elif not math.isfinite(ref):
@@ -137,6 +143,7 @@ class SweepResult:
         return {"samples": len(records), "optimal": optimal, "feasible_only": feasible, "failed": failed,
                 "optimal_fraction": optimal / n, "feasible_only_fraction": feasible / n, "failed_fraction": failed / n,
                 "no_reference": no_reference, "shorter_than_reference": shorter,
+                "envelope_fraction": on_envelope / n, "cpu_time_p90_s": float(np.percentile(cpu, 90)),
                 "solve_time_median_s": float(np.median(times)), "solve_time_mean_s": float(np.mean(times)),
                 "solve_time_p90_s": float(np.percentile(times, 90)), "solve_time_max_s": float(np.max(times)),
                 "cpu_time_median_s": float(np.median(cpu)), "cpu_time_mean_s": float(np.mean(cpu)),
@@ -156,6 +163,21 @@ class SweepResult:
                 "slew_time_max_s": float(finite.max()) if finite.size else None,
                 "start_of_min_s": float(self.start_times[np.argmin(best)]) if finite.size else None,
                 **{kind: self.classify(kind) for kind in self.kinds()}}
+
+
+def set_slew_window(solver: Solver, t0: float) -> None:
+    """Fix t0 and bound tf to [t0 + 60, t0 + 1200] s, in ``solver`` and in its transcription.
+
+    The transcription's bounds matter too: a :class:`Guess` is packed by ``pack_guess``, which clips it to
+    the transcription's own bounds (those of ``setup(t0=START_GUESS)``: tf ≤ 2298.4 s), not to the solver's
+    current ones. Without this, every guess at t0 ≳ 1700 s had its tf clipped, IPOPT pushed it back to
+    t0 + 60 s, and the cold multi-start's three slew-time guesses were three identical solves."""
+    lower, upper = float(t0) + 60.0, float(t0) + 1200.0
+    solver.set_time("slew", t0=float(t0), tf=(lower, upper))
+    tp = solver.transcribed
+    layout = tp.layouts["slew"]
+    tp.lbx[layout.t0_index] = tp.ubx[layout.t0_index] = float(t0) / layout.time_scale
+    tp.lbx[layout.tf_index], tp.ubx[layout.tf_index] = lower / layout.time_scale, upper / layout.time_scale
 
 
 class SlewStudy:
@@ -184,7 +206,7 @@ class SlewStudy:
 
     # -- fixed t0 -------------------------------------------------------------------------------------
     def solve_at(self, t0: float, guess=None, *, warm: bool, costates: bool = False, max_iter: int = 1500) -> Solution:
-        self.solver.set_time("slew", t0=float(t0), tf=(float(t0) + 60.0, float(t0) + 1200.0))
+        set_slew_window(self.solver, t0)
         if guess is None:
             guess = slew.linear_guess(self.mesh, t0)
         elif isinstance(guess, Solution):
@@ -280,6 +302,13 @@ def real_time_warm_options() -> WarmStartOptions:
         "acceptable_compl_inf_tol": 1e-5, "acceptable_dual_inf_tol": 1e10, "bound_relax_factor": 0.0})
 
 
+def pool_warm_options() -> WarmStartOptions:
+    """The branch pool's second warm instance: a moderate barrier (mu_init 1e-2, pushes 1e-2) lets the
+    re-solve leave the translated point and settle in a neighbouring, often shorter, minimum; strict exit
+    (tol 1e-6, acceptable only at 1e-6)."""
+    return WarmStartOptions(mu_init=1e-2, push=1e-2, tol=1e-6, ipopt={"bound_relax_factor": 0.0})
+
+
 def slew_time(solution: Solution) -> float:
     """tf − t0 of a converged solution, NaN otherwise."""
     if not solution.success:
@@ -300,7 +329,8 @@ class RealTimeSlew:
         self._layout = self.transcribed.layouts["slew"]
 
     def set_start(self, t0: float) -> None:
-        self.solver.set_time("slew", t0=float(t0), tf=(float(t0) + 60.0, float(t0) + 1200.0))
+        """Fix t0 and bound tf to [t0 + 60, t0 + 1200] s (:func:`set_slew_window`)."""
+        set_slew_window(self.solver, t0)
 
     def translated(self, solution: Solution, t0: float) -> Solution:
         """``solution`` with its raw NLP vectors kept (exact duals) and t0, tf moved to start at ``t0``."""
@@ -320,24 +350,26 @@ class RealTimeSlew:
         return self.solver.solve(self.translated(previous, t0), warm=True, max_iter=max_iter, costates=costates)
 
     def cold(self, t0: float, durations=COLD_DURATIONS_S, *, max_iter: int = 600,
-             budget_s: float | None = 3.0, costates: bool = False) -> tuple[Solution | None, dict]:
+             budget_s: float | None = 3.0, costates: bool = False, clock=time.perf_counter) -> tuple[Solution | None, dict]:
         """Multi-start from nothing: the straight-line, zero-dipole guess with each slew-time guess in turn,
-        the shortest converged slew kept. Stops starting new guesses once ``budget_s`` of wall time is
-        spent (the running solve is also cut at the budget)."""
+        the shortest converged slew kept. Stops starting new guesses once ``budget_s`` is spent on ``clock``
+        (wall by default; the sweep passes ``time.process_time`` so that its reference does not depend on
+        the machine's load); the running solve is also cut at the budget."""
         self.set_start(t0)
-        started = time.perf_counter()
+        started = clock()
+        started_wall = time.perf_counter()
         best, tried, iterations = None, [], 0
         for duration in durations:
-            remaining = None if budget_s is None else budget_s - (time.perf_counter() - started)
+            remaining = None if budget_s is None else budget_s - (clock() - started)
             if remaining is not None and remaining <= 0.0:
                 break
             solution = self.solver.solve(slew.linear_guess(self.mesh, t0, duration), warm=False,
-                                         max_iter=max_iter, max_wall_time=remaining, costates=costates)
+                                         max_iter=max_iter, max_wall_time=remaining, costates=costates, clock=clock)
             iterations += solution.iterations
             tried.append((duration, slew_time(solution)))
             if solution.success and (best is None or slew_time(solution) < slew_time(best)):
                 best = solution
-        record = {"wall_s": time.perf_counter() - started, "iterations": iterations,
+        record = {"wall_s": time.perf_counter() - started_wall, "iterations": iterations,
                   "starts": [{"duration_guess_s": d, "slew_time_s": t} for d, t in tried]}
         return best, record
 
@@ -346,64 +378,194 @@ class BranchPool:
     """Real-time guidance that tracks several local-minimum branches of T(t0) at once.
 
     Why: over an orbit the slew-time landscape has crossing branches (docs/yan.md §2, Fig.
-    ``yan_slew_sweep.png``). A single warm chain follows its own branch smoothly past the crossing and ends
-    up flying a plan 30–60 % longer than the optimum; smaller t0 steps make this worse, not better. The pool
-    re-solves every tracked plan from its own previous solution at each start time, flies the shortest,
-    merges plans that converge to the same slew time (same branch), and every ``explore_every`` steps adds
-    one exploratory solve from an arbitrary guess (random dipoles, Yan's cold starts) to find new branches.
-    """
+    ``yan_slew_sweep.png``), and next to each branch lie near-duplicate minima 0.1–2 % apart (a switch one
+    node earlier or later). A single warm chain follows its own branch smoothly past the crossings and drifts
+    among the near-duplicates. The branches are long: the one that is best over t0 ≈ 2000–3700 s already
+    exists at t0* (450 s there, against the 232.8 s optimum).
 
-    def __init__(self, realtime: RealTimeSlew, *, size: int = 3, explore_every: int = 5, explore_budget_s: float = 1.5,
-                 seed: int = 0, same_branch_tolerance: float = 2e-3):
+    At each start time, ``step(t0)``:
+
+    * **track**: the leading plan is re-solved warm from its own previous solution, translated to ``t0``
+      (the real-time chain's instance, :func:`real_time_warm_options`); of the other distinct branches
+      (up to ``size`` − 1), the ``refresh_per_step`` re-solved longest ago are re-solved the same way (all of
+      them when ``refresh_per_step`` is None). A plan whose re-solve fails keeps its place for ``patience``
+      steps.
+    * **polish** the shortest plan of this step (or, if the leader's re-solve failed, the leader translated):
+      ``"cold"`` is cold IPOPT from its primal, ``"pool"`` a warm re-solve with a moderate barrier
+      (:func:`pool_warm_options`). Both leave the point and often settle in a shorter neighbouring minimum;
+      they land in different ones.
+    * **explore** (``explore_per_step`` solves), in turn from a fixed cycle: the flown plan of an *earlier*
+      start time ``lags_s`` back (the library; warm, translated), and the problem's straight-line guess with
+      one of ``cold_durations`` (cold IPOPT). A plan translated far along the orbit meets another field and
+      often lands on another branch.
+    * **merge**: plans within ``same_branch_tolerance`` in slew time *and* ``same_branch_dipole_rms`` in their
+      dipole profiles (RMS, in units of 30 A·m²) are one branch; the shortest plan of this step is flown.
+
+    Iteration caps only, no wall-time limits: a step does the same work on a loaded machine.
+
+    Honest real time: ``step`` refuses to go back in time, and the library holds only the flown plans of
+    earlier steps; nothing computed for a later start time ever seeds an earlier one."""
+
+    def __init__(self, realtime: RealTimeSlew, *, size: int = 8, refresh_per_step: int | None = 2,
+                 polishers: tuple = ("cold", "pool"), explore_per_step: int = 1, explore_every: int = 1,
+                 lags_s: tuple = (1380.0, 460.0, 920.0, 2300.0, 230.0, 1840.0),
+                 cold_durations: tuple = (240.0, 400.0, 600.0), track_max_iter: int = 300,
+                 explore_max_iter: int = 300, polish_max_iter: int = 200, patience: int = 2,
+                 same_branch_tolerance: float = 2e-3, same_branch_dipole_rms: float | None = 0.25,
+                 explore_budget_s: float | None = None, seed: int = 0):
         self.realtime = realtime
         self.size = size
-        self.explore_every = explore_every
+        self.refresh_per_step = refresh_per_step
+        self.polishers = tuple(polishers)
+        self.explore_per_step, self.explore_every = explore_per_step, explore_every
+        self.lags_s, self.cold_durations = tuple(lags_s), tuple(cold_durations)
+        self.track_max_iter, self.explore_max_iter, self.polish_max_iter = track_max_iter, explore_max_iter, polish_max_iter
+        self.patience = patience
+        self.tolerance = same_branch_tolerance
+        self.dipole_rms = same_branch_dipole_rms
         self.explore_budget_s = explore_budget_s
         self.rng = np.random.default_rng(seed)
-        self.tolerance = same_branch_tolerance
-        self.plans: list[Solution] = []
+        # the pool's second warm instance on the same NLP (same layout: plans move between the two as they are)
+        self.solver = Solver(realtime.transcribed, real_time_solver_options(), pool_warm_options())
+        self.plans: list[Solution] = []          # distinct branches, the leader first
+        self.misses: dict[int, int] = {}         # id(plan) -> consecutive failed re-solves
+        self.library: list[tuple[float, Solution]] = []   # (start time, flown plan) of earlier steps
+        self.last_t0 = -math.inf
         self.steps = 0
+        self._cycle = [e for k in range(max(len(self.lags_s), len(self.cold_durations)))
+                       for e in ((("library", self.lags_s[k]),) if k < len(self.lags_s) else ())
+                       + ((("cold", self.cold_durations[k]),) if k < len(self.cold_durations) else ())]
+        self._cursor = 0
 
+    # -- bookkeeping -----------------------------------------------------------------------------------
     def add(self, solution: Solution | None) -> None:
+        """Seed the pool with a plan known before the first step (e.g. the plan at the first start time)."""
         if solution is not None and solution.success:
-            self.plans.append(solution)
-            self._prune()
+            self.plans = self._merge(self.plans + [solution])
 
-    def _prune(self) -> None:
+    @staticmethod
+    def _dipoles(plan: Solution) -> np.ndarray:
+        phase = plan.phase()
+        return np.concatenate([phase.controls[n] for n in slew.CONTROL_NAMES]) / slew.MAX_DIPOLE
+
+    def same_branch(self, a: Solution, b: Solution) -> bool:
+        ta, tb = slew_time(a), slew_time(b)
+        if abs(ta - tb) > self.tolerance * min(ta, tb):
+            return False
+        if self.dipole_rms is None:
+            return True
+        return float(np.sqrt(np.mean((self._dipoles(a) - self._dipoles(b)) ** 2))) <= self.dipole_rms
+
+    def _merge(self, plans: list[Solution], keep_order: bool = False) -> list[Solution]:
+        """Distinct branches, shortest first (or in the given order), at most ``size``."""
         kept: list[Solution] = []
-        for plan in sorted(self.plans, key=slew_time):
-            if all(abs(slew_time(plan) - slew_time(k)) > self.tolerance * slew_time(k) for k in kept):
+        for plan in (plans if keep_order else sorted(plans, key=slew_time)):
+            if not any(self.same_branch(plan, k) for k in kept):
                 kept.append(plan)
-        self.plans = kept[:self.size]
+        return kept[:self.size]
 
+    def _library_seed(self, t0: float, lag_s: float) -> Solution | None:
+        """The flown plan of the earlier start time nearest to ``t0 - lag_s`` (None if none within lag/2)."""
+        earlier = [(abs(t - (t0 - lag_s)), plan) for t, plan in self.library if t < t0]
+        if not earlier:
+            return None
+        distance, plan = min(earlier, key=lambda e: e[0])
+        return plan if distance <= 0.5 * lag_s else None
+
+    # -- the solves ------------------------------------------------------------------------------------
+    def _set_start(self, t0: float) -> None:
+        self.realtime.set_start(t0)
+        set_slew_window(self.solver, t0)
+
+    def _solve(self, kind: str, t0: float, plan, max_iter: int) -> Solution:
+        """``warm``: the chain's warm instance from ``plan`` translated; ``pool``: the pool's warm instance;
+        ``cold``: cold IPOPT from ``plan`` (a plan, translated, or a :class:`Guess`)."""
+        self._set_start(t0)
+        if kind == "warm":
+            return self.realtime.warm(t0, plan, max_iter=max_iter)
+        if isinstance(plan, Solution) and plan.phases[0].t0 != t0:
+            plan = self.realtime.translated(plan, t0)
+        if kind == "pool":
+            return self.solver.solve(plan, warm=True, max_iter=max_iter, costates=False)
+        return self.realtime.solver.solve(plan, warm=False, max_iter=max_iter, costates=False,
+                                          max_wall_time=self.explore_budget_s if isinstance(plan, Guess) else None)
+
+    def _explorer(self, t0: float):
+        """The next explorer of the cycle that has a seed: (label, kind, seed, cap) or None."""
+        for _ in range(len(self._cycle)):
+            kind, value = self._cycle[self._cursor % len(self._cycle)]
+            self._cursor += 1
+            if kind == "library":
+                seed = self._library_seed(t0, value)
+                if seed is not None:
+                    return f"library {value:.0f} s", "warm", seed, self.explore_max_iter
+            else:
+                return f"cold {value:.0f} s", "cold", slew.linear_guess(self.realtime.mesh, t0, value), self.explore_max_iter
+        return None
+
+    # -- one start time --------------------------------------------------------------------------------
     def step(self, t0: float) -> tuple[Solution | None, dict]:
-        """Re-solve every tracked branch at ``t0`` (and explore on schedule); the shortest plan and the
-        per-solve figures: ``branch_wall_s`` (each warm re-solve), ``total_wall_s``, ``iterations``."""
-        walls, iterations, converged = [], [], []
-        for plan in self.plans:
-            solution = self.realtime.warm(t0, plan)
-            walls.append(solution.solve_time_s)
-            iterations.append(solution.iterations)
+        """Track, polish, explore and merge at ``t0``. Returns the shortest plan of this step (None if no
+        solve converged: the vehicle flies the last good one) and the figures: ``solves`` (label, iterations,
+        wall s, CPU s, slew time s), ``leader_wall_s``/``leader_cpu_s`` (the leader's re-solve: the first
+        flyable plan of the step), ``total_wall_s``, ``iterations``, ``branches``, ``source`` (label of the
+        solve that gave the flown plan) and ``branch_wall_s`` (the tracking re-solves)."""
+        t0 = float(t0)
+        if t0 < self.last_t0:
+            raise ValueError(f"start time {t0} before the previous one {self.last_t0}: the pool only uses earlier plans")
+        solves, converged, kept_failed, carried = [], [], [], []
+        source: dict[int, str] = {}
+
+        def take(label, kind, plan, max_iter):
+            started = time.process_time()
+            solution = self._solve(kind, t0, plan, max_iter)
+            solves.append((label, solution.iterations, solution.solve_time_s, time.process_time() - started,
+                           slew_time(solution)))
             if solution.success:
                 converged.append(solution)
-        branch_walls = list(walls)
+                source[id(solution)] = label
+            return solution
+
+        refresh = set(range(len(self.plans)))
+        if self.refresh_per_step is not None and len(self.plans) > 1:
+            others = sorted(range(1, len(self.plans)), key=lambda r: self.plans[r].phases[0].t0)
+            refresh = {0, *others[:self.refresh_per_step]}
+        leader_failed = False
+        for rank, plan in enumerate(self.plans):
+            if rank not in refresh:
+                carried.append(plan)             # re-solved at a later step, from this plan of an earlier start
+                continue
+            if not take("track" if rank == 0 else "refresh", "warm", plan, self.track_max_iter).success:
+                leader_failed |= rank == 0
+                misses = self.misses.get(id(plan), 0) + 1
+                if misses < self.patience:
+                    kept_failed.append(plan)
+                    self.misses[id(plan)] = misses
+        tracking = list(solves)
+        if self.plans or converged:
+            seed = self.plans[0] if leader_failed or not converged else min(converged, key=slew_time)
+            for polisher in self.polishers:
+                take(f"polish {polisher}", polisher, seed, self.polish_max_iter)
         if self.explore_every and self.steps % self.explore_every == 0:
-            self.realtime.set_start(t0)
-            guess = slew.random_guess(self.realtime.problem, self.realtime.mesh, self.rng, t0=t0,
-                                      duration=float(self.rng.uniform(240.0, 600.0)))
-            explored = self.realtime.solver.solve(guess, warm=False, max_iter=600, max_wall_time=self.explore_budget_s,
-                                                  costates=False)
-            walls.append(explored.solve_time_s)
-            iterations.append(explored.iterations)
-            if explored.success:
-                converged.append(explored)
+            for _ in range(self.explore_per_step):
+                explorer = self._explorer(t0)
+                if explorer is not None:
+                    take(*explorer)
         self.steps += 1
-        if converged:                 # otherwise keep the previous plans: the vehicle flies the last good one
-            self.plans = converged
-            self._prune()
-        best = self.plans[0] if converged else None
-        return best, {"branch_wall_s": branch_walls, "total_wall_s": float(sum(walls)),
-                      "iterations": int(sum(iterations)), "branches": len(self.plans)}
+        self.last_t0 = t0
+        best = min(converged, key=slew_time) if converged else None
+        if converged:
+            merged = self._merge(converged)
+            merged = self._merge(merged + [p for p in carried if not any(self.same_branch(p, m) for m in merged)],
+                                 keep_order=True)
+            self.plans = merged + kept_failed[:max(self.size - len(merged), 0)]
+            self.misses = {id(p): self.misses.get(id(p), 0) for p in self.plans}
+            self.library.append((t0, best))
+        return best, {"solves": solves, "branch_wall_s": [s[2] for s in tracking],
+                      "leader_wall_s": tracking[0][2] if tracking else 0.0,
+                      "leader_cpu_s": tracking[0][3] if tracking else 0.0,
+                      "total_wall_s": float(sum(s[2] for s in solves)), "iterations": int(sum(s[1] for s in solves)),
+                      "branches": len(self.plans), "source": source.get(id(best)) if best is not None else None}
 
 
 def _moved_guess(guess: Guess, t0: float) -> Guess:
@@ -415,7 +577,8 @@ def _moved_guess(guess: Guess, t0: float) -> Guess:
 
 def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first: Solution | None = None,
                     cold: bool = True, cold_every: int = 1, backward: bool = True, pool: bool = True,
-                    cold_budget_s: float | None = 3.0, progress=None) -> SweepResult:
+                    pool_options: dict | None = None, cold_budget_s: float | None = 3.0, cold_clock=time.process_time,
+                    progress=None) -> SweepResult:
     """Yan's real-time test (Sec. 3.3.4.5) on the segmented NLP, three kinds of solve per start time:
 
     * ``warm-forward`` — the guidance: each start time re-solved from the previous start time's plan
@@ -423,11 +586,13 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
       or from a cold solve at the first start time;
     * ``cold`` — :meth:`RealTimeSlew.cold` at every (``cold_every``-th) start time, from nothing;
     * ``warm-backward`` — a chain from the cold solve at the last start time back to the first;
-    * ``warm-pool`` — the guidance with a :class:`BranchPool` from the same seed as ``warm-forward``; its
-      solve time is the whole step (every branch plus any exploration); the single branch re-solves are in
-      ``SweepResult.branch_solve_times``.
+    * ``warm-pool`` — the guidance with a :class:`BranchPool` (``pool_options``) from the same seed as
+      ``warm-forward``, stepped forward only; its time is the whole step (every solve of the step); the
+      tracking re-solves are in ``SweepResult.branch_solve_times`` and each step's figures (leader re-solve,
+      solves, source of the flown plan) in ``SweepResult.pool_steps``.
 
-    Each kind is classified against the other two (:class:`SweepResult`)."""
+    The cold budget is measured on ``cold_clock`` (CPU by default: the reference does not depend on the
+    machine's load). Each kind is classified against the others (:class:`SweepResult`)."""
     realtime = realtime or RealTimeSlew()
     start_times = np.asarray(start_times, float)
     result = SweepResult(start_times)
@@ -444,7 +609,7 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
             if i % cold_every and i != n - 1:
                 continue
             c0 = time.process_time()
-            solution, info = realtime.cold(t0, budget_s=cold_budget_s)
+            solution, info = realtime.cold(t0, budget_s=cold_budget_s, clock=cold_clock)
             record(t0, "cold", solution, info["wall_s"], time.process_time() - c0, info["iterations"])
             colds[i] = solution
             if progress and len(colds) % 20 == 0:
@@ -467,13 +632,17 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
     if seed is not None:
         chain(range(n), seed, "warm-forward")
     if seed is not None and pool:
-        branches = BranchPool(realtime)
+        branches = BranchPool(realtime, **(pool_options or {}))
         branches.add(seed)
         for i, t0 in enumerate(start_times):
             c0 = time.process_time()
             solution, info = branches.step(t0)
-            record(t0, "warm-pool", solution, info["total_wall_s"], time.process_time() - c0, info["iterations"])
+            cpu = time.process_time() - c0
+            record(t0, "warm-pool", solution, info["total_wall_s"], cpu, info["iterations"])
             result.branch_solve_times.extend(info["branch_wall_s"])
+            result.pool_steps.append({"start_s": float(t0), "cpu_s": cpu, "leader_cpu_s": info["leader_cpu_s"],
+                                      "leader_wall_s": info["leader_wall_s"], "solves": len(info["solves"]),
+                                      "branches": info["branches"], "source": info["source"]})
             if progress and (i + 1) % 50 == 0:
                 progress(f"warm-pool {i + 1}/{n} ({info['branches']} branches)")
     if backward:
@@ -485,4 +654,4 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
            "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
-           "real_time_warm_options", "COLD_DURATIONS_S", "BranchPool"]
+           "real_time_warm_options", "pool_warm_options", "COLD_DURATIONS_S", "BranchPool", "set_slew_window"]

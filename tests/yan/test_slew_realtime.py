@@ -2,7 +2,9 @@
 
 Correctness only (no timings): the cold multi-start converges from nothing to the optimum basin at the
 benchmark start, warm re-solves at Yan's 5.75 s spacing converge and stay within 0.2 % of a cold solve at
-the same start time, and the sweep bookkeeping judges each kind against the others only.
+the same start time, the sweep bookkeeping judges each kind against the others only, and the branch pool
+leaves a long branch and matches a cold multi-start over a window of the bench's grid (a single warm chain
+does not), using only earlier start times.
 """
 from __future__ import annotations
 
@@ -12,9 +14,13 @@ import numpy as np
 import pytest
 
 from ps_guidance.problems.yan import npsat1_slew as slew
-from ps_guidance.yan.slew_study import BranchPool, RealTimeSlew, SweepRecord, SweepResult, slew_time
+from ps_guidance.solve import pack_guess
+from ps_guidance.yan.slew_study import (BranchPool, RealTimeSlew, SweepRecord, SweepResult, orbit_start_times,
+                                        slew_time)
 
 BENCHMARK_START = 1085.73      # the 32-point free-t0 optimum's start time (docs/yan.md §2)
+# The bench's grid (bench_yan.py slew --starts 200): 200 start times over one orbit, 28.76 s apart.
+ORBIT_STARTS = orbit_start_times(200, first=BENCHMARK_START)
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +75,18 @@ def test_translated_plan_keeps_duration_and_duals(realtime, cold_at_optimum):
     assert moved.nlp.lam_g is solution.nlp.lam_g
 
 
+def test_guess_keeps_its_slew_time_at_a_late_start(realtime):
+    # pack_guess clips a Guess to the transcription's bounds; set_start keeps them on the current window, so
+    # the cold multi-start's slew-time guesses reach IPOPT (before, tf was clipped to 2298.4 s at every
+    # t0 > ~1700 s and the three guesses were one).
+    layout = realtime.transcribed.layouts["slew"]
+    for duration in (240.0, 600.0):
+        realtime.set_start(6000.0)
+        x0, _, _ = pack_guess(realtime.transcribed, slew.linear_guess(realtime.mesh, 6000.0, duration))
+        assert x0[layout.t0_index] * layout.time_scale == pytest.approx(6000.0)
+        assert x0[layout.tf_index] * layout.time_scale == pytest.approx(6000.0 + duration)
+
+
 def test_sweep_classification_uses_only_the_other_kinds():
     starts = np.array([0.0, 10.0])
     sweep = SweepResult(starts)
@@ -81,6 +99,8 @@ def test_sweep_classification_uses_only_the_other_kinds():
     assert forward["optimal"] == 1 and forward["no_reference"] == 1
     cold = sweep.classify("cold")
     assert cold["optimal"] == 1 and cold["failed"] == 1 and cold["shorter_than_reference"] == 1
+    # the extra column: against the best of all kinds, the kind itself included
+    assert forward["envelope_fraction"] == 0.5 and cold["envelope_fraction"] == 0.5
 
 
 def test_branch_pool_merges_duplicates_and_flies_the_shortest(realtime, cold_at_optimum):
@@ -96,3 +116,53 @@ def test_branch_pool_merges_duplicates_and_flies_the_shortest(realtime, cold_at_
     assert plan is pool.plans[0]
     assert slew_time(plan) == min(slew_time(p) for p in pool.plans)
     assert slew_time(plan) <= slew_time(seed) * 1.01           # T(t0) is flat near the optimum
+
+
+def test_branch_pool_uses_only_earlier_start_times(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0)
+    pool.add(seed)
+    later = BENCHMARK_START + 28.76
+    plan, info = pool.step(later)
+    assert plan is not None and info["source"] == "track"
+    assert [t for t, _ in pool.library] == [later]
+    assert pool._library_seed(later, 0.0) is None               # a plan of the same start never seeds itself
+    with pytest.raises(ValueError):
+        pool.step(BENCHMARK_START)                               # no going back in time
+
+
+def test_branch_pool_leaves_a_long_branch_and_matches_a_cold_multistart(realtime):
+    """12 start times of the bench's grid, t0 = 6147–6463 s. The pool starts from the plan of an *earlier*
+    start (4306.5 s, the branch that is best there) re-solved at 6147 s: that branch is > 20 % longer here.
+    Reference: the cold multi-start at each start time (computed here). The pool must be within 0.2 % of
+    it everywhere; a single warm chain from the same plan is not (it stays on its branch, and drifts among
+    near-duplicate minima), so this test can fail."""
+    window = ORBIT_STARTS[176:188]
+    earlier, _ = realtime.cold(ORBIT_STARTS[112], budget_s=None)
+    seed = realtime.warm(window[0], earlier)
+    reference = []
+    for t0 in window:
+        solution, _ = realtime.cold(t0, budget_s=None)
+        reference.append(slew_time(solution) if solution is not None else math.nan)
+    assert seed.success and slew_time(seed) > 1.2 * reference[0]
+
+    chain, previous = [], seed
+    for t0 in window:
+        solution = realtime.warm(t0, previous)
+        chain.append(slew_time(solution))
+        previous = solution if solution.success else previous
+    pool = BranchPool(realtime)
+    pool.add(seed)
+    flown = []
+    for t0 in window:
+        plan, _ = pool.step(t0)
+        assert plan is not None and plan.phase().t0 == pytest.approx(t0)
+        flown.append(slew_time(plan))
+
+    judged = [i for i, r in enumerate(reference) if math.isfinite(r)]
+    assert len(judged) >= 10
+    misses = [(round(window[i], 1), round(flown[i], 2), round(reference[i], 2)) for i in judged
+              if not flown[i] <= reference[i] * 1.002]
+    assert not misses
+    chain_misses = sum(not chain[i] <= reference[i] * 1.002 for i in judged)
+    assert chain_misses >= len(judged) // 2
