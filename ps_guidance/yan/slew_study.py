@@ -401,7 +401,8 @@ class BranchPool:
     * **merge**: plans within ``same_branch_tolerance`` in slew time *and* ``same_branch_dipole_rms`` in their
       dipole profiles (RMS, in units of 30 A·m²) are one branch; the shortest plan of this step is flown.
 
-    Iteration caps only, no wall-time limits: a step does the same work on a loaded machine.
+    Iteration caps only (unless ``explore_budget_s`` caps the cold explorations' wall time): by default a
+    step does the same work on a loaded machine.
 
     Honest real time: ``step`` refuses to go back in time, and the library holds only the flown plans of
     earlier steps; nothing computed for a later start time ever seeds an earlier one."""
@@ -412,7 +413,7 @@ class BranchPool:
                  cold_durations: tuple = (240.0, 400.0, 600.0), track_max_iter: int = 300,
                  explore_max_iter: int = 300, polish_max_iter: int = 200, patience: int = 2,
                  same_branch_tolerance: float = 2e-3, same_branch_dipole_rms: float | None = 0.25,
-                 explore_budget_s: float | None = None, seed: int = 0):
+                 explore_budget_s: float | None = None):
         self.realtime = realtime
         self.size = size
         self.refresh_per_step = refresh_per_step
@@ -423,8 +424,7 @@ class BranchPool:
         self.patience = patience
         self.tolerance = same_branch_tolerance
         self.dipole_rms = same_branch_dipole_rms
-        self.explore_budget_s = explore_budget_s
-        self.rng = np.random.default_rng(seed)
+        self.explore_budget_s = explore_budget_s             # optional wall cap of a cold exploration (s)
         # the pool's second warm instance on the same NLP (same layout: plans move between the two as they are)
         self.solver = Solver(realtime.transcribed, real_time_solver_options(), pool_warm_options())
         self.plans: list[Solution] = []          # distinct branches, the leader first

@@ -105,12 +105,12 @@ def test_sweep_classification_uses_only_the_other_kinds():
 
 def test_branch_pool_merges_duplicates_and_flies_the_shortest(realtime, cold_at_optimum):
     seed, _ = cold_at_optimum
-    pool = BranchPool(realtime, explore_every=1, explore_budget_s=1.5, seed=3)
+    pool = BranchPool(realtime, explore_budget_s=1.5)
     pool.add(seed)
     pool.add(realtime.translated(seed, BENCHMARK_START))      # the same branch again: merged
     assert len(pool.plans) == 1
     t0 = BENCHMARK_START + 5.75
-    plan, info = pool.step(t0)                                 # one warm re-solve plus one exploration
+    plan, info = pool.step(t0)                                 # one warm re-solve, two polishes, one exploration
     assert plan is not None and plan.phase().t0 == pytest.approx(t0)
     assert len(info["branch_wall_s"]) == 1 and info["total_wall_s"] >= info["branch_wall_s"][0]
     assert plan is pool.plans[0]
