@@ -39,8 +39,14 @@ class ClosureReport:
 
 
 def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, candidate_rtol: float = 1e-3,
-                  kkt_tolerance: float = 1e-6, activity_tolerance: float = 1e-7):
-    """Return (corrected lam_g, ClosureReport). ``jac_g`` is the nlpsol's ``nlp_jac_g`` Function."""
+                  kkt_tolerance: float = 1e-6, activity_tolerance: float = 1e-7, bounds=None):
+    """Return (corrected lam_g, ClosureReport). ``jac_g`` is the nlpsol's ``nlp_jac_g`` Function.
+
+    ``bounds`` (lbx, ubx, lbg, ubg): the bounds the NLP was solved with, default the transcription's. A
+    :class:`Solver` passes its current ones (a fixed initial state, a moved time window): they decide
+    the active sets."""
+    lbx, ubx, lbg, ubg = ((transcribed.lbx, transcribed.ubx, transcribed.lbg, transcribed.ubg)
+                          if bounds is None else bounds)
     n_g = lam_g.size
     if n_g == 0 or x.size > max_size:
         return lam_g, ClosureReport(0, float("nan"), float("nan"))
@@ -48,10 +54,10 @@ def apply_closure(transcribed, x, p, lam_x, lam_g, jac_g, max_size: int = 4000, 
     # Active sets by distance to the bounds, not by multiplier size: an interior point method leaves
     # multipliers of order mu/distance on inactive bounds, which a magnitude test would misread.
     g = np.asarray(jac_g(x, p)[0]).ravel()
-    at_bound_g = np.minimum(np.abs(g - transcribed.lbg), np.abs(transcribed.ubg - g)) <= activity_tolerance
-    active_rows = np.nonzero((transcribed.lbg == transcribed.ubg) | at_bound_g)[0]
-    at_bound_x = np.minimum(np.abs(x - transcribed.lbx), np.abs(transcribed.ubx - x)) <= activity_tolerance
-    free_columns = (transcribed.lbx < transcribed.ubx) & ~at_bound_x
+    at_bound_g = np.minimum(np.abs(g - lbg), np.abs(ubg - g)) <= activity_tolerance
+    active_rows = np.nonzero((lbg == ubg) | at_bound_g)[0]
+    at_bound_x = np.minimum(np.abs(x - lbx), np.abs(ubx - x)) <= activity_tolerance
+    free_columns = (lbx < ubx) & ~at_bound_x
     position_in_active = -np.ones(n_g, dtype=int)
     position_in_active[active_rows] = np.arange(active_rows.size)
 

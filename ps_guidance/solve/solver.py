@@ -320,7 +320,7 @@ class Solver:
         elif guess is not None:
             if isinstance(guess, Solution):
                 guess = guess.resample(tp.mesh)
-            x0, lam_x0, lam_g0 = pack_guess(tp, guess)
+            x0, lam_x0, lam_g0 = pack_guess(tp, guess, bounds=(self.lbx, self.ubx))
         use_warm = (lam_g0 is not None) if warm is None else bool(warm and lam_g0 is not None)
         arguments = dict(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg, p=self.parameter_values)
         if use_warm:
@@ -356,7 +356,8 @@ class Solver:
 
         lam_g_costate = lam_g
         if costates and status.success:
-            lam_g_costate, _ = apply_closure(tp, x, p, lam_x, lam_g, self._jac_g)
+            lam_g_costate, _ = apply_closure(tp, x, p, lam_x, lam_g, self._jac_g,
+                                             bounds=(self.lbx, self.ubx, self.lbg, self.ubg))
 
         trajectory = tp.trajectory(x, p)
         p_all = tp.parameter_vector_all(x, p)
@@ -448,10 +449,14 @@ def _phase_solution(tp, phase, t0, tf, X, U, x, lam_x, lam_g, lam_g_costate, p_a
                          segments=tuple(segments), units=units, dual_densities=densities)
 
 
-def pack_guess(tp: TranscribedProblem, guess: Guess):
+def pack_guess(tp: TranscribedProblem, guess: Guess, bounds: tuple[np.ndarray, np.ndarray] | None = None):
     """NLP vectors (x0, lam_x0, lam_g0) from a :class:`Guess` on ``tp``'s mesh. lam_* are None when the
     guess carries no dual densities. Multipliers are rebuilt from densities: defect ν = -λ̃ w,
-    path and bound multipliers = density · h w (knots: both segments' weights)."""
+    path and bound multipliers = density · h w (knots: both segments' weights).
+
+    x0 is clipped to ``bounds`` (lbx, ubx), default the transcription's own. A :class:`Solver` passes its
+    *current* bounds: after ``set_time``/``set_bounds`` they differ from the transcription's, and clipping to
+    the stale ones moved guesses (a slew started at t0 > 1700 s lost its slew-time guess to tf ≤ 2298 s)."""
     x0 = tp.x0.copy()
     have_duals = all(pg.dual_densities for pg in guess.phases.values())
     lam_x0 = np.zeros(tp.n_variables) if have_duals else None
@@ -500,4 +505,5 @@ def pack_guess(tp: TranscribedProblem, guess: Guess):
             lam_g0[row] = guess.boundary_multipliers.get(name, 0.0)
         for a, b, name, row in tp.link_rows:
             lam_g0[row] = guess.boundary_multipliers.get(f"link:{a}->{b}:{name}", 0.0)
-    return np.clip(x0, tp.lbx, tp.ubx), lam_x0, lam_g0
+    lower, upper = (tp.lbx, tp.ubx) if bounds is None else bounds
+    return np.clip(x0, lower, upper), lam_x0, lam_g0

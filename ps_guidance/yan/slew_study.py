@@ -166,18 +166,12 @@ class SweepResult:
 
 
 def set_slew_window(solver: Solver, t0: float) -> None:
-    """Fix t0 and bound tf to [t0 + 60, t0 + 1200] s, in ``solver`` and in its transcription.
+    """Fix t0 and bound tf to [t0 + 60, t0 + 1200] s.
 
-    The transcription's bounds matter too: a :class:`Guess` is packed by ``pack_guess``, which clips it to
-    the transcription's own bounds (those of ``setup(t0=START_GUESS)``: tf ≤ 2298.4 s), not to the solver's
-    current ones. Without this, every guess at t0 ≳ 1700 s had its tf clipped, IPOPT pushed it back to
-    t0 + 60 s, and the cold multi-start's three slew-time guesses were three identical solves."""
-    lower, upper = float(t0) + 60.0, float(t0) + 1200.0
-    solver.set_time("slew", t0=float(t0), tf=(lower, upper))
-    tp = solver.transcribed
-    layout = tp.layouts["slew"]
-    tp.lbx[layout.t0_index] = tp.ubx[layout.t0_index] = float(t0) / layout.time_scale
-    tp.lbx[layout.tf_index], tp.ubx[layout.tf_index] = lower / layout.time_scale, upper / layout.time_scale
+    A guess is clipped to these (the solver's current) bounds, not to the transcription's: before that core
+    fix every guess at t0 ≳ 1700 s had its tf clipped to the build-time window (tf ≤ 2298.4 s), and the cold
+    multi-start's three slew-time guesses were three identical solves (tests/solve/test_solver_bounds.py)."""
+    solver.set_time("slew", t0=float(t0), tf=(float(t0) + 60.0, float(t0) + 1200.0))
 
 
 class SlewStudy:

@@ -76,13 +76,15 @@ def test_translated_plan_keeps_duration_and_duals(realtime, cold_at_optimum):
 
 
 def test_guess_keeps_its_slew_time_at_a_late_start(realtime):
-    # pack_guess clips a Guess to the transcription's bounds; set_start keeps them on the current window, so
-    # the cold multi-start's slew-time guesses reach IPOPT (before, tf was clipped to 2298.4 s at every
+    # A Guess is clipped to the solver's current window (set_start), so the cold multi-start's slew-time
+    # guesses reach IPOPT (before the core fix, tf was clipped to the build-time 2298.4 s at every
     # t0 > ~1700 s and the three guesses were one).
     layout = realtime.transcribed.layouts["slew"]
+    solver = realtime.solver
     for duration in (240.0, 600.0):
         realtime.set_start(6000.0)
-        x0, _, _ = pack_guess(realtime.transcribed, slew.linear_guess(realtime.mesh, 6000.0, duration))
+        x0, _, _ = pack_guess(realtime.transcribed, slew.linear_guess(realtime.mesh, 6000.0, duration),
+                              bounds=(solver.lbx, solver.ubx))
         assert x0[layout.t0_index] * layout.time_scale == pytest.approx(6000.0)
         assert x0[layout.tf_index] * layout.time_scale == pytest.approx(6000.0 + duration)
 
