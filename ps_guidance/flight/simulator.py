@@ -150,6 +150,13 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
     last_report = time.perf_counter()
     while t < end - 1e-12:
         step = min(h, end - t, next_cycle - t if next_cycle > t else h)
+        switch = _next_engine_switch(engine, t)
+        if t + 1e-9 < switch < t + step:
+            # end the step on the engine's off/on switch: RK4 across it (stages on both sides of a thrust
+            # jump) delivered the burn's last step with the wrong weight. Seen: a cut-off 22 ms into a
+            # 50-ms step flew 8 ms of it, and the apogee came out 1.4 km below the plan (~100 km/s of
+            # apogee per second of burn at cut-off).
+            step = switch - t
         x_new = rk4(t, x, step)
         status = engine.command_at(t + step).status
         if status == CommandStatus.CUTOFF:
@@ -183,6 +190,22 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
                         dynamic_pressure=np.array(log_q), sensed_acceleration_g=np.array(log_a),
                         command_status=np.array(log_s), engine=engine, preflight=preflight_snapshot,
                         end_reason=end_reason, wall_time_s=time.perf_counter() - started, mission=mission)
+
+
+def _next_engine_switch(engine: GuidanceEngine, t: float) -> float:
+    """The first engine switch after ``t`` of the plans being flown: their coasts' starts (engine off) and
+    ends (ignition), the end of a held burn; inf if none."""
+    active = engine._active
+    if active is None:
+        return math.inf
+    times = []
+    for plan in active:
+        if plan is None:
+            continue
+        times += [c.start for c in plan.coasts] + [c.end for c in plan.coasts]
+        if plan.burn_hold is not None:
+            times.append(plan.burn_hold[1])
+    return min((x for x in times if x > t + 1e-9), default=math.inf)
 
 
 def status_counts(result: FlightResult) -> dict[str, int]:

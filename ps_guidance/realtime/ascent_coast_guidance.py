@@ -86,6 +86,13 @@ class AscentCoastGuidanceConfig:
     boost_hold_s : no re-solve this close to the planned cut-off. Why 15 s: the last re-plans of burn 1 move the
         cut-off by ±2 s from one cycle to the next (the mass is flat in it), and with 4 s one of them ended
         at a useless relaxed plan (J = −0.14) that the coast then started from.
+    apogee_cutoff : in the boost hold, cut burn 1 off when the drag-corrected apogee predicted from the
+        measured state reaches the last plan's (``refine_held_plan``), not at the plan's cut-off time. Why: the
+        hold flies the last 15 s open loop, and an untimed ours-III-coast flight cut off at its planned time
+        with the apogee 1.4 km below the plan's (the drag loss was predicted to 0.1 km); a low apogee costs
+        the single insertion burn dearly (180 m/s instead of ~105, -3.4 % final mass).
+    cutoff_max_extension_s : the apogee cut-off may extend burn 1 past the plan by at most this [s]
+        (holding its last command), and otherwise cuts it short as needed.
     coast_replan_period_s : re-plan the coast this often [s] (guidance cycles in between fly the plan).
     ignition_hold_s : no re-solve this close to the planned ignition.
     preflight_tf_min : the pre-flight plan is the long-coast optimum with t_f ≥ this [s] (None: the short-coast
@@ -113,6 +120,8 @@ class AscentCoastGuidanceConfig:
     near_fraction_cap: float = 0.5
     tf_max: float = 8000.0
     boost_hold_s: float = 15.0
+    apogee_cutoff: bool = True
+    cutoff_max_extension_s: float = 3.0
     coast_replan_period_s: float = 10.0
     ignition_hold_s: float = 5.0
     preflight_tf_min: float | None = 1300.0
@@ -132,6 +141,18 @@ COAST_START_TIME = "coast_start_t"
 
 def _radius(r):
     return ca.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+
+
+def apogee_radius(r, v, mu: float) -> float:
+    """Apogee radius a (1 + e) of the Kepler orbit through (r, v) [m] (inf if not bound)."""
+    r, v = np.asarray(r, dtype=float), np.asarray(v, dtype=float)
+    energy = 0.5 * float(v @ v) - mu / float(np.linalg.norm(r))
+    if energy >= 0.0:
+        return math.inf
+    a = -mu / (2.0 * energy)
+    h = np.cross(r, v)
+    e = math.sqrt(max(0.0, 1.0 + 2.0 * energy * float(h @ h) / mu ** 2))
+    return a * (1.0 + e)
 
 
 def _add_kepler_coast(problem: Problem, mission: AscentMission, config: AscentCoastGuidanceConfig, start) -> None:
@@ -282,6 +303,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self._start: np.ndarray | None = None            # Kepler start (R, V) of the coast solve being set up
         self._commanded_attitude = None                  # engine.command_at: a coast plan starts from it
         self.last_drag_loss_m_s = 0.0
+        self.engine_off_time: float | None = None         # burn 1's cut-off moved by the apogee cut-off
+        self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius) of the held plan
         self._bootstrap_pending = False
         self.name = "rea_ascent_coast_guidance"
 
@@ -299,7 +322,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         mode = self.mode
         if previous is None:
             return mode
-        if mode == "boost" and t >= previous.phase("burn1").tf:
+        if mode == "boost" and t >= self._burn1_end(previous):
             mode = "coast"
         if mode == "coast" and t >= previous.phase("burn2").t0:
             mode = "insertion"
@@ -308,12 +331,17 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
     def bind_commands(self, command_at) -> None:
         self._commanded_attitude = command_at
 
+    def _burn1_end(self, previous: Solution) -> float:
+        """When burn 1 ends: the plan's cut-off, or where the apogee cut-off moved it."""
+        return self.engine_off_time if self.engine_off_time is not None else previous.phase("burn1").tf
+
     def hold_reason(self, t_start: float, previous: Solution) -> str | None:
         mode = self._mode_at(t_start, previous)
         if mode == "boost":
-            cutoff = previous.phase("burn1").tf
+            cutoff = self._burn1_end(previous)
             if cutoff - t_start < self.config.boost_hold_s:
-                return f"flying burn 1 to its planned cut-off at {cutoff:.2f} s"
+                how = "apogee cut-off" if self.engine_off_time is not None else "planned cut-off"
+                return f"flying burn 1 to its {how} at {cutoff:.2f} s"
         elif mode == "coast":
             ignition = previous.phase("burn2").t0
             if ignition - t_start < self.config.ignition_hold_s:
@@ -321,6 +349,38 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             if self._last_coast_solve is not None and t_start - self._last_coast_solve < self.config.coast_replan_period_s:
                 return "coasting: between coast re-plans"
         return None
+
+    def refine_held_plan(self, state, plan, engine):
+        """The boost hold's apogee cut-off (``config.apogee_cutoff``): from the measured ``state``, fly the
+        guidance model on the held plan, its burn extended by up to ``cutoff_max_extension_s``, to where the
+        drag-corrected apogee reaches the one the plan predicted at its own cut-off (same drag loss, computed
+        once per plan); the plan's coast then starts there (``ActivePlan.with_engine_off``)."""
+        if not self.config.apogee_cutoff or self.mode != "boost":
+            return None
+        solution = plan.solution
+        if "burn1" not in {p.name for p in solution.phases}:
+            return None
+        planned = float(solution.phase("burn1").tf)
+        latest = planned + self.config.cutoff_max_extension_s
+        if state.time >= latest:
+            return None
+        mu = self.mission.vehicle.planet.mu
+        if self._apogee_target is None or self._apogee_target[0] != plan.snapshot.plan_id:
+            x_plan = np.array([solution.phase("burn1").final()[n] for n in STATES])
+            loss = self.drag_loss(x_plan)
+            self._apogee_target = (plan.snapshot.plan_id, loss, apogee_radius(*self._arc_start(x_plan, loss), mu))
+        _, loss, target = self._apogee_target
+        try:
+            extended = plan.with_engine_off(planned, latest)
+        except ValueError:                       # no coast found at the cut-off (coast detection off)
+            return None
+
+        def apogee_reached(t, x):
+            return apogee_radius(*self._arc_start(x, loss), mu) - target
+
+        self.engine_off_time = engine.first_crossing(state, extended.command, apogee_reached, latest,
+                                                     default=planned)
+        return plan.with_engine_off(planned, self.engine_off_time)
 
     # -- drag after cut-off ---------------------------------------------------------------------------
     def drag_loss(self, x: np.ndarray) -> float:
@@ -414,6 +474,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             {p.name: p for p in reference.phases}
         ignition, tf = float(by_name["burn2"].t0), float(by_name["burn2"].tf)
         if self.mode == "boost":
+            self.engine_off_time = None          # a new boost plan: its own cut-off until its hold refines it
             burn1 = by_name["burn1"]
             cutoff = float(burn1.tf)
             x_cut = (self._cutoff_state(burn1) if isinstance(reference, Guess)
@@ -492,5 +553,5 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         return PiecewiseLglInterpolant(solution, "T", start=self._coast_start(solution))
 
 
-__all__ = ["AscentCoastGuidanceConfig", "AscentCoastGuidanceProblem", "COAST_PARAMETER", "MODES", "MODE_PHASES",
+__all__ = ["AscentCoastGuidanceConfig", "apogee_radius", "AscentCoastGuidanceProblem", "COAST_PARAMETER", "MODES", "MODE_PHASES",
            "build_guidance_problem", "mode_mesh", "offline_plan"]

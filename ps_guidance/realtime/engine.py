@@ -31,7 +31,9 @@ Each ``replan``:
    plan, and until t_s it keeps using the previous plan (the vehicle flies it while the solve runs).
 7. **Holds**: the adapter may say that no re-solve should start now (``hold_reason``: the last seconds
    before a planned cut-off, a coast between re-plans); the plan is flown on and the call is recorded as
-   not solved.
+   not solved. During a hold the adapter may refine the plan being flown from the measured state
+   (``refine_held_plan``, e.g. move its engine cut-off to a measured condition with
+   :meth:`GuidanceEngine.first_crossing`).
 8. **Terminal phase**: once the time-to-go is below ``terminal_time_s`` the engine stops re-solving, and
    each call refines the cutoff time by integrating the guidance model from the measured state with the
    plan's commands to the target condition; ``command_at`` then says CUTOFF from that time on.
@@ -209,6 +211,10 @@ class GuidanceEngine:
                 return self._terminal_update(state, started, wall_budget_s)
             hold = adapter.hold_reason(t_start, self._good)
             if hold is not None:
+                refined = adapter.refine_held_plan(state, plan, self)
+                if refined is not None:
+                    plan = refined
+                    self._active = (refined, self._active[1])
                 self._record(state.time, self.command_at(t_start).status, None, started, wall_budget_s, solved=False)
                 return plan.snapshot
             predicted = self._predict(state, t_start)
@@ -404,29 +410,39 @@ class GuidanceEngine:
         """First time the target condition holds, integrating from the measured state with the plan's
         commands (no cutoff applied while predicting); bisection on the last step."""
         adapter = self.problem
-        uncut = plan.with_cutoff(None).command           # predict with the plan as if never cut off
-        x, t = adapter.state_vector(state), state.time
-        if adapter.cutoff_function(t, x) >= 0.0:
-            return t
         horizon = adapter.final_time(plan.solution) + max(2.0 * self.config.terminal_time_s, 5.0)
+        return self.first_crossing(state, plan.with_cutoff(None).command, adapter.cutoff_function, horizon,
+                                   default=adapter.final_time(plan.solution))
+
+    def first_crossing(self, state: MeasuredState, command_at, condition, horizon: float, *,
+                       default: float) -> float:
+        """First time ``condition(t, x)`` is >= 0 along the guidance model flown from the measured ``state``
+        with ``command_at`` (RK4 steps of ``prediction_step_s``, bisection on the step that crosses);
+        ``state.time`` if it already holds; the time of its largest value up to ``horizon`` if it never
+        does (``default`` if it never increases). Used by the terminal cutoff and by adapters' holds (the
+        coast guidance's apogee cut-off)."""
+        x, t = self.problem.state_vector(state), state.time
+        if condition(t, x) >= 0.0:
+            return t
         h = self.config.prediction_step_s
-        best_t, best_value = adapter.final_time(plan.solution), -math.inf
+        best_t, best_value = default, -math.inf
         while t < horizon:
-            x_next = self._rk4(x, t, h, uncut)
-            value = adapter.cutoff_function(t + h, x_next)
+            step = min(h, horizon - t)
+            x_next = self._rk4(x, t, step, command_at)
+            value = condition(t + step, x_next)
             if value >= 0.0:
-                lo, hi = 0.0, h
+                lo, hi = 0.0, step
                 for _ in range(30):
                     mid = 0.5 * (lo + hi)
-                    if adapter.cutoff_function(t + mid, self._rk4(x, t, mid, uncut)) >= 0.0:
+                    if condition(t + mid, self._rk4(x, t, mid, command_at)) >= 0.0:
                         hi = mid
                     else:
                         lo = mid
                 return t + hi
             if value > best_value:
-                best_t, best_value = t + h, value
-            x, t = x_next, t + h
-        return best_t             # never reached: cut off where the condition came closest
+                best_t, best_value = t + step, value
+            x, t = x_next, t + step
+        return best_t             # never reached: where the condition came closest
 
     def _record(self, t, status, solution, started, budget, *, solved: bool) -> None:
         wall = time.perf_counter() - started

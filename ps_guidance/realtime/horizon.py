@@ -116,6 +116,12 @@ class GuidanceProblem:
         last seconds before a planned engine cut-off, or a coast between re-plans."""
         return None
 
+    def refine_held_plan(self, state, plan, engine):
+        """During a hold (``hold_reason``): the plan being flown refined from the measured ``state`` (an
+        :class:`~.plan.ActivePlan`, e.g. ``plan.with_engine_off(...)``), or None to fly it as it is. ``engine``
+        offers the guidance-model prediction (:meth:`~.engine.GuidanceEngine.first_crossing`)."""
+        return None
+
     def relaxation(self, solution: Solution) -> float:
         """How much a path limit had to be relaxed in ``solution`` (0 when not at all), as a fraction of
         the limit."""

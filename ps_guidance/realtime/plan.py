@@ -16,6 +16,10 @@ Commands between nodes:
 * cutoff: at and after ``cutoff_time`` thrust is zero, status CUTOFF, attitude held.
 * throttle: a fallback plan may carry ``throttle = (scale, t_from)``: from ``t_from`` on the thrust is
   scaled by ``scale`` (the engine's q-limiting fallback; see ``GuidanceEngine._fallback``).
+* engine-off move (:meth:`ActivePlan.with_engine_off`): the coast that the plan starts at ``planned`` starts at
+  ``actual`` instead. Earlier: the engine is off from ``actual`` (the coast's slew starts from the attitude
+  there). Later: the last burn command before ``planned`` (thrust and attitude) is held until ``actual``. The
+  adapter's cut-off on a measured condition (the coast guidance's apogee cut-off) flies through this.
 """
 from __future__ import annotations
 
@@ -124,6 +128,8 @@ class ActivePlan:
     status: CommandStatus = CommandStatus.OK
     reason: str = ""
     throttle: tuple[float, float] | None = None
+    burn_hold: tuple[float, float, float, np.ndarray] | None = None   # (from, to, thrust, attitude) held
+    unmoved: "ActivePlan | None" = None          # this plan before its engine-off move (moves never compound)
 
     @classmethod
     def build(cls, snapshot: PlanSnapshot, solution, node_times, node_thrust, node_quaternions, *, max_thrust: float,
@@ -162,6 +168,29 @@ class ActivePlan:
         """The same plan with its thrust scaled by ``scale`` from ``t_from`` on (None: unthrottled)."""
         return replace(self, throttle=None if scale is None else (float(scale), float(t_from)))
 
+    def with_engine_off(self, planned: float, actual: float, *, hold_from_s: float = 1e-3) -> "ActivePlan":
+        """The same plan with the coast that starts at ``planned`` (to 1 ms) starting at ``actual`` instead
+        (module docstring); ``actual`` past the planned start holds the command ``hold_from_s`` before it.
+        A plan already moved is moved again from its original coasts. Raises ValueError if the plan has no coast starting at ``planned``."""
+        original = self.unmoved if self.unmoved is not None else self
+        if original is not self:
+            return original.with_engine_off(planned, actual, hold_from_s=hold_from_s)
+        base = replace(self, burn_hold=None, unmoved=self)
+        matches = [k for k, c in enumerate(self.coasts) if abs(c.start - planned) <= 1e-3]
+        if not matches:
+            raise ValueError(f"no coast of plan {self.snapshot.plan_id} starts at {planned:.3f} s")
+        k = matches[0]
+        coast = self.coasts[k]
+        actual = min(float(actual), coast.end)
+        if actual <= coast.start:
+            moved = Coast(actual, coast.end, self.attitude(actual), coast.attitude_end)
+            return replace(base, coasts=self.coasts[:k] + (moved,) + self.coasts[k + 1:])
+        t_held = coast.start - hold_from_s
+        q = self.attitude(t_held)
+        moved = Coast(actual, coast.end, q, coast.attitude_end)
+        return replace(base, coasts=self.coasts[:k] + (moved,) + self.coasts[k + 1:],
+                       burn_hold=(coast.start, actual, self.thrust(t_held), q))
+
     def planned_thrust(self, t: float) -> float:
         """The plan's own thrust at ``t`` (no coast, cutoff or throttle applied)."""
         return self.thrust(t)
@@ -189,8 +218,10 @@ class ActivePlan:
             return Command(status=CommandStatus.COAST, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
                            reason="zero-thrust arc: slewing to the next ignition attitude", controls={"T": 0.0},
                            **base)
-        q = self.attitude(t)
-        thrust = self.thrust(t)
+        if self.burn_hold is not None and self.burn_hold[0] <= t < self.burn_hold[1]:
+            q, thrust = self.burn_hold[3], self.burn_hold[2]     # the burn extended past its planned end
+        else:
+            q, thrust = self.attitude(t), self.thrust(t)
         if self.throttle is not None and t >= self.throttle[1]:
             thrust *= self.throttle[0]
         reason = self.reason

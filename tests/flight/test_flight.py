@@ -64,6 +64,56 @@ def test_rk4_truth_integration_matches_adaptive_dop853():
     assert np.max(np.abs(x[3:6] - reference[3:6])) < 1e-4     # m/s
 
 
+class _EngineOffAt:
+    """A stand-in engine: full thrust along the launch attitude until ``t_off`` (inside a 0.05 s step), then
+    a coast; its plan exposes that coast as the real plans do."""
+
+    def __init__(self, t_off: float, attitude):
+        from ps_guidance.realtime.plan import Coast
+        self.t_off, self.attitude, self.records = t_off, np.asarray(attitude, dtype=float), []
+        plan = type("Plan", (), {"coasts": (Coast(t_off, 1e9, self.attitude, self.attitude),), "burn_hold": None})()
+        self._active = (plan, None)
+
+    def initialize(self, state):
+        return None
+
+    def command_at(self, t):
+        from ps_guidance.realtime.types import Command
+        on = t < self.t_off
+        return Command(time=float(t), status=CommandStatus.OK if on else CommandStatus.COAST,
+                       thrust=REA_SINGLE_STAGE_GUIDANCE.vehicle.max_thrust if on else 0.0,
+                       thrust_direction=np.array([1.0, 0.0, 0.0]), attitude=self.attitude)
+
+
+def test_truth_integration_steps_onto_an_engine_cutoff():
+    """An engine cut-off 22 ms into a 50-ms step: the simulator ends the step on it, so the burn is flown to
+    the switch (before the fix RK4 straddled it and flew ~8 ms of the 22 ms: 0.16 m/s and, at a real
+    cut-off, 1.4 km of apogee)."""
+    mission = REA_SINGLE_STAGE_GUIDANCE
+    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
+    t_off = 5.022
+    engine = _EngineOffAt(t_off, start.quaternion)
+    case = replace(CASES["rea-I"], cycle_s=math.inf, max_time_s=8.0)
+    result = fly(case, engine=engine)
+    from ps_guidance.flight.simulator import _truth_models
+    atmosphere, aero = _truth_models(case)
+
+    def f(t, x):
+        command = engine.command_at(t)
+        return truth_dynamics(t, x, np.concatenate([[command.thrust], command.attitude]), mission.vehicle,
+                              atmosphere, aero)
+
+    x0 = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
+    burn = solve_ivp(f, (0.0, t_off), x0, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    reference = solve_ivp(f, (t_off, 8.0), burn, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    assert result.times[-1] == pytest.approx(8.0)
+    assert np.any(np.isclose(result.times, t_off, atol=1e-9))             # a step ends on the switch
+    # measured: 3e-4 m/s and 8e-7 kg (a switch on a step boundary: 1.4e-3 m/s, the RK4 error of these
+    # first seconds); straddled by RK4 (before): 0.16 m/s and 21 kg
+    assert np.linalg.norm(result.final_state[3:6] - reference[3:6]) < 2e-3   # m/s
+    assert abs(result.final_state[6] - reference[6]) < 1e-3                  # kg
+
+
 def test_cases_are_defined_as_the_thesis_says():
     for name in ("rea-III", "rea-IV"):
         case = CASES[name]
