@@ -28,7 +28,7 @@ from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, SimplifiedAerodynamic
                                 launch_initial_state, truth_dynamics)
 from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig, AscentCoastGuidanceProblem
 from ps_guidance.realtime.ascent_guidance import AscentGuidanceProblem
-from ps_guidance.realtime.engine import GuidanceEngine
+from ps_guidance.realtime.engine import GuidanceEngine, engine_switches
 from ps_guidance.realtime.types import CommandStatus, MeasuredState
 
 from .cases import FlightCase
@@ -193,18 +193,11 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
 
 
 def _next_engine_switch(engine: GuidanceEngine, t: float) -> float:
-    """The first engine switch after ``t`` of the plans being flown: their coasts' starts (engine off) and
-    ends (ignition), the end of a held burn; inf if none."""
+    """The first engine switch after ``t`` of the plans being flown (:func:`engine_switches`); inf if none."""
     active = engine._active
     if active is None:
         return math.inf
-    times = []
-    for plan in active:
-        if plan is None:
-            continue
-        times += [c.start for c in plan.coasts] + [c.end for c in plan.coasts]
-        if plan.burn_hold is not None:
-            times.append(plan.burn_hold[1])
+    times = [x for plan in active if plan is not None for x in engine_switches(plan)]
     return min((x for x in times if x > t + 1e-9), default=math.inf)
 
 

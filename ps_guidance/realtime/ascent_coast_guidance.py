@@ -49,6 +49,7 @@ from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
 from .ascent_guidance import SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion
+from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
 
@@ -83,6 +84,14 @@ class AscentCoastGuidanceConfig:
         insertion burn pays for dearly (re-planned 20–50 s burns, −7 % final mass, in the first version).
     near_fraction_cap : the near phase never exceeds this fraction of the time to cut-off.
     tf_max : upper bound on every time [s].
+    drag_loss_gradient : the boost NLP's drag loss depends on the cut-off altitude and flight-path angle
+        (a local exponential model fitted per re-plan, :meth:`AscentCoastGuidanceProblem.drag_loss_model`);
+        False: a constant per re-plan (the loss at the previous plan's cut-off).
+    cutoff_change_limit_s : a boost re-plan may move the planned cut-off by at most this from the previous plan's
+        [s] (None: free). Why: the final mass is nearly flat in the cut-off time, and the undamped closed loop
+        jumped between neighbouring optima (an untimed ours-III-coast flight: 320 -> 384 -> 325 -> 369 -> ...
+        -> 356 s; the converged optimum cuts off at 320.5 s). Dispersions move the cut-off by a few seconds
+        over the whole burn, far below this rate.
     boost_hold_s : no re-solve this close to the planned cut-off. Why 15 s: the last re-plans of burn 1 move the
         cut-off by ±2 s from one cycle to the next (the mass is flat in it), and with 4 s one of them ended
         at a useless relaxed plan (J = −0.14) that the coast then started from.
@@ -119,6 +128,8 @@ class AscentCoastGuidanceConfig:
     ignition_min_altitude: float = 120e3
     near_fraction_cap: float = 0.5
     tf_max: float = 8000.0
+    drag_loss_gradient: bool = True
+    cutoff_change_limit_s: float | None = 0.5
     boost_hold_s: float = 15.0
     apogee_cutoff: bool = True
     cutoff_max_extension_s: float = 3.0
@@ -135,6 +146,8 @@ class AscentCoastGuidanceConfig:
 # ------------------------------------------------------------------------------------------------------
 MODE_PHASES = {"boost": ("near", "burn1", "burn2"), "coast": ("burn2",), "insertion": ("burn2",)}
 DRAG_LOSS = "coast_drag_dv"            # runtime (boost): predicted drag loss after cut-off [m/s]
+# runtime (boost): the loss's local model around the previous plan's cut-off (``drag_loss_model``)
+DRAG_MODEL = ("coast_drag_h0", "coast_drag_h_scale", "coast_drag_sin_gamma0", "coast_drag_sin_gamma_scale")
 COAST_START = tuple(f"coast_start_{n}" for n in ("rx", "ry", "rz", "vx", "vy", "vz"))   # runtime (coast)
 COAST_START_TIME = "coast_start_t"
 
@@ -212,12 +225,22 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
         problem.link("burn1", "burn2", continuous=["m"], time_gap=(0.0, config.tf_max))
         problem.add_runtime_parameter(DRAG_LOSS, 0.0, units="m/s",
                                       description="drag loss predicted between cut-off and the thin air")
+        defaults = (100e3, 1e9, 0.0, 1e9)           # scales of 1e9: no dependence (the loss is the constant)
+        for name, default in zip(DRAG_MODEL, defaults):
+            problem.add_runtime_parameter(name, default, description="local model of the drag loss")
 
         def cutoff(ev):
             f = ev["burn1"].final
-            v = (f.vx, f.vy, f.vz)
-            keep = 1.0 - ev.p[DRAG_LOSS] / ca.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
-            return (f.rx, f.ry, f.rz), tuple(keep * c for c in v), ev["burn1"].tf
+            r, v = (f.rx, f.ry, f.rz), (f.vx, f.vy, f.vz)
+            speed, radius = ca.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2), _radius(r)
+            # the loss depends on where burn 1 ends: L0 exp(-(h - h0)/H) exp(-(sin γ - s0)/S) (a cut-off lower,
+            # or flatter, climbs through more air); with a constant loss the re-plans did not see that and
+            # drifted to ever lower cut-offs (320 -> 351 s, loss 1.0 -> 3.9 m/s, -0.5 % final mass)
+            h0, h_scale, s0, s_scale = (ev.p[n] for n in DRAG_MODEL)
+            sin_gamma = sum(a * b for a, b in zip(r, v)) / (radius * speed)
+            loss = ev.p[DRAG_LOSS] * ca.exp(-(radius - planet.radius - h0) / h_scale - (sin_gamma - s0) / s_scale)
+            keep = 1.0 - loss / speed
+            return r, tuple(keep * c for c in v), ev["burn1"].tf
 
         _add_kepler_coast(problem, mission, config, cutoff)
         problem.add_boundary_constraint("cut-off altitude", lambda ev: _radius(cutoff(ev)[0]) - planet.radius,
@@ -379,7 +402,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             return apogee_radius(*self._arc_start(x, loss), mu) - target
 
         self.engine_off_time = engine.first_crossing(state, extended.command, apogee_reached, latest,
-                                                     default=planned)
+                                                     default=planned, switches=engine_switches(extended))
         return plan.with_engine_off(planned, self.engine_off_time)
 
     # -- drag after cut-off ---------------------------------------------------------------------------
@@ -418,6 +441,38 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             r, v = r + 0.5 * h * (v + v2), v + 0.5 * h * (a1 + a2)
             loss += 0.5 * h * (d1 + d2)
         return loss
+
+    def drag_loss_model(self, x: np.ndarray) -> dict[str, float]:
+        """The boost NLP's local drag-loss model at the cut-off state ``x`` (runtime parameters
+        :data:`DRAG_LOSS` and :data:`DRAG_MODEL`): the loss there, and its e-folding scales in altitude and
+        in sin γ from one finite difference each (+1 km radially; the velocity turned 0.2° up). Three
+        :meth:`drag_loss` calls (~3 ms each). A difference that does not decrease the loss (it always does
+        in the air) leaves that scale at 1e9 (no dependence)."""
+        planet = self.mission.vehicle.planet
+        x = np.asarray(x, dtype=float)
+        r, v = x[:3], x[3:6]
+        radius, speed = float(np.linalg.norm(r)), float(np.linalg.norm(v))
+        up = r / radius
+        sin_gamma = float(r @ v) / (radius * speed)
+        loss = self.drag_loss(x)
+        model = {DRAG_LOSS: loss, DRAG_MODEL[0]: radius - planet.radius, DRAG_MODEL[1]: 1e9,
+                 DRAG_MODEL[2]: sin_gamma, DRAG_MODEL[3]: 1e9}
+        if loss <= 1e-9:
+            return model
+        higher = x.copy()
+        higher[:3] = r + 1e3 * up
+        loss_h = self.drag_loss(higher)
+        if 0.0 < loss_h < loss:
+            model[DRAG_MODEL[1]] = 1e3 / math.log(loss / loss_h)
+        horizontal = v - (v @ up) * up
+        horizontal /= float(np.linalg.norm(horizontal))
+        gamma = math.asin(max(-1.0, min(1.0, sin_gamma))) + math.radians(0.2)
+        steeper = x.copy()
+        steeper[3:6] = speed * (math.cos(gamma) * horizontal + math.sin(gamma) * up)
+        loss_g = self.drag_loss(steeper)
+        if 0.0 < loss_g < loss:
+            model[DRAG_MODEL[3]] = (math.sin(gamma) - sin_gamma) / math.log(loss / loss_g)
+        return model
 
     # -- set-up ---------------------------------------------------------------------------------------
     def _names(self) -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
@@ -479,13 +534,19 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             cutoff = float(burn1.tf)
             x_cut = (self._cutoff_state(burn1) if isinstance(reference, Guess)
                      else np.array([burn1.final()[n] for n in STATES]))
-            self.last_drag_loss_m_s = self.drag_loss(x_cut)
-            solver.set_parameter(DRAG_LOSS, self.last_drag_loss_m_s)
+            model = self.drag_loss_model(x_cut) if cfg.drag_loss_gradient else {DRAG_LOSS: self.drag_loss(x_cut)}
+            for name, value in model.items():
+                solver.set_parameter(name, value)
+            self.last_drag_loss_m_s = model[DRAG_LOSS]
             near_end = t0 + min(cfg.near_duration, cfg.near_fraction_cap * max(cutoff - t0, 0.0))
             cutoff = max(cutoff, near_end + 0.5)
             solver.fix_initial_state("near", states)
             solver.set_time("near", t0=t0, tf=near_end)
-            solver.set_time("burn1", t0=(0.0, cfg.tf_max), tf=(near_end + 0.5, cfg.tf_max))
+            lower, upper = near_end + 0.5, cfg.tf_max
+            if cfg.cutoff_change_limit_s is not None and not first:
+                lower = max(lower, cutoff - cfg.cutoff_change_limit_s)
+                upper = min(upper, max(cutoff + cfg.cutoff_change_limit_s, lower + 1e-3))
+            solver.set_time("burn1", t0=(0.0, cfg.tf_max), tf=(lower, upper))
             tf_low = cfg.preflight_tf_min if first and cfg.preflight_tf_min is not None else near_end + 1.0
             solver.set_time("burn2", t0=(0.0, cfg.tf_max), tf=(tf_low, cfg.tf_max))
             self.bound_first_controls(solver, "near", first)

@@ -369,7 +369,8 @@ class GuidanceEngine:
         # the commands jump where the plan computed from ``last`` took over (t_last + latency): RK4 steps
         # end there, or the jump inside a step biases the prediction by ~1 % of a step's thrust increment
         plan = self._active[0]
-        jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
+        jumps = ({plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
+                 | set(engine_switches(plan)))        # ignitions and cut-offs inside the interval, too
         breaks = [t] + sorted(j for j in jumps if t < j < state.time) + [state.time]
         edges = []
         for a, b in zip(breaks[:-1], breaks[1:]):
@@ -401,9 +402,11 @@ class GuidanceEngine:
         x, t = self.problem.state_vector(state), state.time
         steps = max(1, int(math.ceil(span / self.config.prediction_step_s)))
         h = span / steps
-        for _ in range(steps):
-            x = self._rk4(x, t, h, self.command_at)
-            t += h
+        switches = sorted(x for plan in self._active if plan is not None for x in engine_switches(plan))
+        while t < t_target - 1e-12:
+            step = _step_to_switch(t, min(h, t_target - t), switches)
+            x = self._rk4(x, t, step, self.command_at)
+            t += step
         return self.problem.measurement_from_vector(state, t_target, x)
 
     def _predict_cutoff(self, state: MeasuredState, plan: ActivePlan) -> float:
@@ -412,22 +415,24 @@ class GuidanceEngine:
         adapter = self.problem
         horizon = adapter.final_time(plan.solution) + max(2.0 * self.config.terminal_time_s, 5.0)
         return self.first_crossing(state, plan.with_cutoff(None).command, adapter.cutoff_function, horizon,
-                                   default=adapter.final_time(plan.solution))
+                                   default=adapter.final_time(plan.solution), switches=engine_switches(plan))
 
     def first_crossing(self, state: MeasuredState, command_at, condition, horizon: float, *,
-                       default: float) -> float:
+                       default: float, switches=()) -> float:
         """First time ``condition(t, x)`` is >= 0 along the guidance model flown from the measured ``state``
         with ``command_at`` (RK4 steps of ``prediction_step_s``, bisection on the step that crosses);
         ``state.time`` if it already holds; the time of its largest value up to ``horizon`` if it never
         does (``default`` if it never increases). Used by the terminal cutoff and by adapters' holds (the
-        coast guidance's apogee cut-off)."""
+        coast guidance's apogee cut-off). Steps end on ``switches`` (engine off/on times of ``command_at``:
+        RK4 across a thrust jump mis-weights it)."""
         x, t = self.problem.state_vector(state), state.time
         if condition(t, x) >= 0.0:
             return t
         h = self.config.prediction_step_s
+        switches = sorted(switches)
         best_t, best_value = default, -math.inf
         while t < horizon:
-            step = min(h, horizon - t)
+            step = _step_to_switch(t, min(h, horizon - t), switches)
             x_next = self._rk4(x, t, step, command_at)
             value = condition(t + step, x_next)
             if value >= 0.0:
@@ -460,3 +465,19 @@ class GuidanceEngine:
 
 
 __all__ = ["EngineConfig", "GuidanceEngine", "ReplanRecord"]
+
+
+def engine_switches(plan) -> tuple[float, ...]:
+    """The times ``plan`` switches the engine off or on: its coasts' starts and ends, a held burn's end."""
+    times = [c.start for c in plan.coasts] + [c.end for c in plan.coasts]
+    if getattr(plan, "burn_hold", None) is not None:
+        times.append(plan.burn_hold[1])
+    return tuple(times)
+
+
+def _step_to_switch(t: float, step: float, switches) -> float:
+    """``step`` shortened to end on the first switch inside (t, t + step)."""
+    for switch in switches:
+        if t + 1e-9 < switch < t + step:
+            return switch - t
+    return step

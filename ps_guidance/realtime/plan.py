@@ -105,6 +105,15 @@ def find_coasts(thrust: Callable[[float], float], attitude: Callable[[float], np
         while j + 1 < t.size and low[j + 1]:
             j += 1
         start, end = t[i], t[j]
+        if knots.size:
+            # a switch between two samples that bracket a knot is on the knot (a phase boundary): exact engine
+            # on/off times, on which the simulator and the engine's predictions end their steps
+            if i > 0:
+                inside = knots[(knots > t[i - 1]) & (knots <= t[i])]
+                start = float(inside[-1]) if inside.size else start
+            if j + 1 < t.size:
+                inside = knots[(knots >= t[j]) & (knots < t[j + 1])]
+                end = float(inside[0]) if inside.size else end
         if end - start > 2.0 * (t1 - t0) / samples:     # ignore isolated dips of one sample
             coasts.append(Coast(float(start), float(end), attitude(start), attitude(end)))
         i = j + 1
