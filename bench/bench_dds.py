@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy: one BLAS thread (timings are per core)
 import subprocess
 import sys
 import tempfile

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy: one BLAS thread (timings are per core)
 import statistics
 import sys
 import time

@@ -87,6 +87,7 @@ class AscentCoastGuidanceConfig:
     drag_loss_gradient : the boost NLP's drag loss depends on the cut-off altitude and flight-path angle
         (a local exponential model fitted per re-plan, :meth:`AscentCoastGuidanceProblem.drag_loss_model`);
         False: a constant per re-plan (the loss at the previous plan's cut-off).
+    drag_model_period_s : refit the model's two scales this often [s] (the loss itself every re-plan).
     cutoff_change_limit_s : a boost re-plan may move the planned cut-off by at most this from the previous plan's
         [s] (None: free). Why: the final mass is nearly flat in the cut-off time, and the undamped closed loop
         jumped between neighbouring optima (an untimed ours-III-coast flight: 320 -> 384 -> 325 -> 369 -> ...
@@ -129,6 +130,7 @@ class AscentCoastGuidanceConfig:
     near_fraction_cap: float = 0.5
     tf_max: float = 8000.0
     drag_loss_gradient: bool = True
+    drag_model_period_s: float = 10.0
     cutoff_change_limit_s: float | None = 0.5
     boost_hold_s: float = 15.0
     apogee_cutoff: bool = True
@@ -328,6 +330,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self.last_drag_loss_m_s = 0.0
         self.engine_off_time: float | None = None         # burn 1's cut-off moved by the apogee cut-off
         self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius) of the held plan
+        self._drag_model: tuple | None = None             # (time, drag-loss model) last fitted
         self._bootstrap_pending = False
         self.name = "rea_ascent_coast_guidance"
 
@@ -442,6 +445,24 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             loss += 0.5 * h * (d1 + d2)
         return loss
 
+    def _drag_model_at(self, t0: float, x_cut: np.ndarray) -> dict[str, float]:
+        """The boost NLP's drag-loss parameters for a re-plan at ``t0`` around cut-off ``x_cut``: the loss
+        every time (one :meth:`drag_loss` call), its scales (two more calls) only every
+        ``drag_model_period_s`` or when the cut-off altitude moved by more than 1 km (they vary slowly)."""
+        cfg = self.config
+        if not cfg.drag_loss_gradient:
+            return {DRAG_LOSS: self.drag_loss(x_cut)}
+        planet = self.mission.vehicle.planet
+        altitude = float(np.linalg.norm(x_cut[:3])) - planet.radius
+        cached = self._drag_model
+        if (cached is None or t0 - cached[0] >= cfg.drag_model_period_s or t0 < cached[0]
+                or abs(altitude - cached[1][DRAG_MODEL[0]]) > 1e3):
+            self._drag_model = (t0, self.drag_loss_model(x_cut))
+            return dict(self._drag_model[1])
+        r, v = np.asarray(x_cut[:3], dtype=float), np.asarray(x_cut[3:6], dtype=float)
+        sin_gamma = float(r @ v) / (float(np.linalg.norm(r)) * float(np.linalg.norm(v)))
+        return {**cached[1], DRAG_LOSS: self.drag_loss(x_cut), DRAG_MODEL[0]: altitude, DRAG_MODEL[2]: sin_gamma}
+
     def drag_loss_model(self, x: np.ndarray) -> dict[str, float]:
         """The boost NLP's local drag-loss model at the cut-off state ``x`` (runtime parameters
         :data:`DRAG_LOSS` and :data:`DRAG_MODEL`): the loss there, and its e-folding scales in altitude and
@@ -534,7 +555,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             cutoff = float(burn1.tf)
             x_cut = (self._cutoff_state(burn1) if isinstance(reference, Guess)
                      else np.array([burn1.final()[n] for n in STATES]))
-            model = self.drag_loss_model(x_cut) if cfg.drag_loss_gradient else {DRAG_LOSS: self.drag_loss(x_cut)}
+            model = self._drag_model_at(t0, x_cut)
             for name, value in model.items():
                 solver.set_parameter(name, value)
             self.last_drag_loss_m_s = model[DRAG_LOSS]

@@ -369,8 +369,10 @@ class GuidanceEngine:
         # the commands jump where the plan computed from ``last`` took over (t_last + latency): RK4 steps
         # end there, or the jump inside a step biases the prediction by ~1 % of a step's thrust increment
         plan = self._active[0]
-        jumps = ({plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
-                 | set(engine_switches(plan)))        # ignitions and cut-offs inside the interval, too
+        jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
+        for flown in self._active:                   # ignitions and cut-offs inside the interval, too (the
+            if flown is not None:                    # previous plan's before t_start)
+                jumps |= set(engine_switches(flown))
         breaks = [t] + sorted(j for j in jumps if t < j < state.time) + [state.time]
         edges = []
         for a, b in zip(breaks[:-1], breaks[1:]):

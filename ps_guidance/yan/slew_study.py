@@ -407,7 +407,8 @@ class BranchPool:
                  cold_durations: tuple = (240.0, 400.0, 600.0), track_max_iter: int = 300,
                  explore_max_iter: int = 300, polish_max_iter: int = 200, patience: int = 2,
                  same_branch_tolerance: float = 2e-3, same_branch_dipole_rms: float | None = 0.25,
-                 explore_budget_s: float | None = None):
+                 explore_budget_s: float | None = None, chain: bool = False, chain_max_iter: int = 500,
+                 cold_at_flown: bool = False):
         self.realtime = realtime
         self.size = size
         self.refresh_per_step = refresh_per_step
@@ -419,6 +420,10 @@ class BranchPool:
         self.tolerance = same_branch_tolerance
         self.dipole_rms = same_branch_dipole_rms
         self.explore_budget_s = explore_budget_s             # optional wall cap of a cold exploration (s)
+        self.chain, self.chain_max_iter = chain, chain_max_iter
+        self.chain_plan: Solution | None = None  # the plain warm chain's last converged plan (its own lineage)
+        self.cold_at_flown = cold_at_flown
+        self.last_flown: Solution | None = None
         # the pool's second warm instance on the same NLP (same layout: plans move between the two as they are)
         self.solver = Solver(realtime.transcribed, real_time_solver_options(), pool_warm_options())
         self.plans: list[Solution] = []          # distinct branches, the leader first
@@ -436,6 +441,8 @@ class BranchPool:
         """Seed the pool with a plan known before the first step (e.g. the plan at the first start time)."""
         if solution is not None and solution.success:
             self.plans = self._merge(self.plans + [solution])
+            if self.chain_plan is None:
+                self.chain_plan = solution
 
     @staticmethod
     def _dipoles(plan: Solution) -> np.ndarray:
@@ -520,6 +527,7 @@ class BranchPool:
                 source[id(solution)] = label
             return solution
 
+        tracked, tracked_from = [], []
         refresh = set(range(len(self.plans)))
         if self.refresh_per_step is not None and len(self.plans) > 1:
             others = sorted(range(1, len(self.plans)), key=lambda r: self.plans[r].phases[0].t0)
@@ -529,13 +537,24 @@ class BranchPool:
             if rank not in refresh:
                 carried.append(plan)             # re-solved at a later step, from this plan of an earlier start
                 continue
-            if not take("track" if rank == 0 else "refresh", "warm", plan, self.track_max_iter).success:
+            tracked_solution = take("track" if rank == 0 else "refresh", "warm", plan, self.track_max_iter)
+            tracked.append(tracked_solution)
+            tracked_from.append(plan)
+            if not tracked_solution.success:
                 leader_failed |= rank == 0
                 misses = self.misses.get(id(plan), 0) + 1
                 if misses < self.patience:
                     kept_failed.append(plan)
                     self.misses[id(plan)] = misses
         tracking = list(solves)
+        if self.chain and self.chain_plan is not None:
+            # the plain warm chain, kept as a lineage of its own (the merge never replaces it): re-solved
+            # from its own previous plan; when the leader or a refreshed branch *is* that plan and its
+            # re-solve converged, that solve is the chain's (same instance, same point, same iterates)
+            reused = next((s for s, p in zip(tracked, tracked_from) if p is self.chain_plan and s.success), None)
+            chained = reused if reused is not None else take("chain", "warm", self.chain_plan, self.chain_max_iter)
+            if chained.success:
+                self.chain_plan = chained
         if self.plans or converged:
             seed = self.plans[0] if leader_failed or not converged else min(converged, key=slew_time)
             for polisher in self.polishers:
@@ -545,6 +564,11 @@ class BranchPool:
                 explorer = self._explorer(t0)
                 if explorer is not None:
                     take(*explorer)
+        if self.cold_at_flown and self.last_flown is not None:
+            # the problem's own guess (straight line, zero dipoles) with the slew time flown at the previous
+            # start time: a cold solve that lands in the basin of that duration
+            take("cold flown", "cold", slew.linear_guess(self.realtime.mesh, t0, slew_time(self.last_flown)),
+                 self.explore_max_iter)
         self.steps += 1
         self.last_t0 = t0
         best = min(converged, key=slew_time) if converged else None
@@ -555,6 +579,7 @@ class BranchPool:
             self.plans = merged + kept_failed[:max(self.size - len(merged), 0)]
             self.misses = {id(p): self.misses.get(id(p), 0) for p in self.plans}
             self.library.append((t0, best))
+            self.last_flown = best
         return best, {"solves": solves, "branch_wall_s": [s[2] for s in tracking],
                       "leader_wall_s": tracking[0][2] if tracking else 0.0,
                       "leader_cpu_s": tracking[0][3] if tracking else 0.0,
@@ -620,9 +645,16 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
             if progress and (count + 1) % 50 == 0:
                 progress(f"{kind} {count + 1}/{len(order)}")
 
+    # The seeds of the chains and of the pool are cold plans with iteration caps only: a cold kind cut by its
+    # budget (CPU time, which still stretches under load) must not change what the guidance starts from.
+    def capped_cold(i):
+        if cold and cold_budget_s is None and colds.get(i) is not None:
+            return colds[i]
+        return realtime.cold(start_times[i], budget_s=None)[0]
+
     seed = first
     if seed is None:
-        seed = colds.get(0) or realtime.cold(start_times[0], budget_s=None)[0]
+        seed = capped_cold(0)
     if seed is not None:
         chain(range(n), seed, "warm-forward")
     if seed is not None and pool:
@@ -640,7 +672,7 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
             if progress and (i + 1) % 50 == 0:
                 progress(f"warm-pool {i + 1}/{n} ({info['branches']} branches)")
     if backward:
-        last = colds.get(n - 1) or realtime.cold(start_times[-1], budget_s=None)[0]
+        last = capped_cold(n - 1)
         if last is not None:
             chain(range(n - 1, -1, -1), last, "warm-backward")
     return result
