@@ -21,7 +21,12 @@ import os
 import time
 from dataclasses import replace
 
-import numpy as np
+# One BLAS thread (before numpy/CasADi load OpenBLAS). With two, MUMPS's rounding changes, and the branch
+# pool's history is chaotic: measured on the bench's grid, the pool's plans differ from step 9 on and its
+# optimal fraction moved 99.0 -> 98.5 % (docs/yan.md §2). ``OPENBLAS_NUM_THREADS`` set outside still wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
 
 YAN_TABLE_2_3 = {16: (0.115, 0.011), 24: (0.241, 0.016), 32: (0.425, 0.031)}   # outer, inner (s)
 YAN_TABLE_2_1 = {"inner": (0.0348, 0.172), "outer": (0.4366, 1.016)}          # warm, cold (s)

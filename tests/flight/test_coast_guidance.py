@@ -44,11 +44,10 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
     assert report.eccentricity < 1e-4
     assert abs(report.inclination_deg - math.degrees(target.inclination)) < 1e-3
     assert report.max_q_pa <= 1.01 * 15e3
-    # With 0.2 s deadlines the flights measured -0.47 to -3.2 % (docs/realtime.md; the single-phase guidance:
-    # -2.4 %), untimed -3.4 % (0.040831: converged re-solves do not fly a better ascent; the closed loop
-    # switches between neighbouring local optima). Not the issue's 0.5 %: a regression bound only; a broken
-    # coast (drag-free arc, ignition flipping across the apogee) ended at -6 to -23 %.
-    assert report.final_mass_fraction >= 0.96 * LONG_COAST_OPTIMUM_SIMPLIFIED
+    # The issue-5 target, within 0.5 % of the converged optimum: untimed -0.37 % (0.042103, session 4), timed
+    # -0.44 %. Before the session-4 fixes (exact engine switches, the drag loss of the cut-off state, the apogee
+    # cut-off; docs/realtime.md) the same untimed flight ended at -3.4 %.
+    assert report.final_mass_fraction >= 0.995 * LONG_COAST_OPTIMUM_SIMPLIFIED
     assert report.final_time_s > 2000.0                          # it flew the long coast
 
 

@@ -168,3 +168,20 @@ def test_branch_pool_leaves_a_long_branch_and_matches_a_cold_multistart(realtime
     assert not misses
     chain_misses = sum(not chain[i] <= reference[i] * 1.002 for i in judged)
     assert chain_misses >= len(judged) // 2
+
+
+def test_branch_pool_chain_lineage_is_the_plain_warm_chain(realtime, cold_at_optimum):
+    """``chain=True``: the pool keeps the plain warm chain as a lineage of its own (never merged away), so
+    it never flies a longer plan than the single warm chain from the same seed."""
+    seed, _ = cold_at_optimum
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, chain=True)
+    pool.add(seed)
+    previous = seed
+    for t0 in ORBIT_STARTS[1:5]:
+        plan, info = pool.step(t0)
+        chained = realtime.warm(t0, previous)
+        if chained.success:
+            previous = chained
+        assert slew_time(pool.chain_plan) == pytest.approx(slew_time(previous), rel=1e-9)
+        if chained.success:
+            assert slew_time(plan) <= slew_time(chained) + 1e-9
