@@ -392,6 +392,12 @@ class BranchPool:
       start time ``lags_s`` back (the library; warm, translated), and the problem's straight-line guess with
       one of ``cold_durations`` (cold IPOPT). A plan translated far along the orbit meets another field and
       often lands on another branch.
+    * **chain** (``chain``): the plain warm chain, a lineage of its own that the merge never replaces: its
+      last converged plan re-solved warm (``chain_max_iter``, the sweep's single chain's cap); when the
+      leader or a refreshed branch is that very plan, its converged re-solve is reused. The pool then never
+      flies a longer plan than the single warm chain from the same seed.
+    * **cold at the flown duration** (``cold_at_flown``): cold IPOPT from the problem's straight-line guess
+      with the slew time flown at the previous start time (cap ``explore_max_iter``).
     * **merge**: plans within ``same_branch_tolerance`` in slew time *and* ``same_branch_dipole_rms`` in their
       dipole profiles (RMS, in units of 30 A·m²) are one branch; the shortest plan of this step is flown.
 
@@ -602,9 +608,11 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
     * ``warm-forward`` — the guidance: each start time re-solved from the previous start time's plan
       (the last converged one if a re-solve failed), beginning from ``first`` (e.g. the benchmark optimum)
-      or from a cold solve at the first start time;
+      or from a cold multi-start at the first start time with iteration caps only (not the cold kind's
+      budget: the seed must not depend on the machine's load);
     * ``cold`` — :meth:`RealTimeSlew.cold` at every (``cold_every``-th) start time, from nothing;
-    * ``warm-backward`` — a chain from the cold solve at the last start time back to the first;
+    * ``warm-backward`` — a chain from the cold solve at the last start time (iteration caps only) back to
+      the first;
     * ``warm-pool`` — the guidance with a :class:`BranchPool` (``pool_options``) from the same seed as
       ``warm-forward``, stepped forward only; its time is the whole step (every solve of the step); the
       tracking re-solves are in ``SweepResult.branch_solve_times`` and each step's figures (leader re-solve,
