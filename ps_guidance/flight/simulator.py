@@ -28,7 +28,7 @@ from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, SimplifiedAerodynamic
                                 launch_initial_state, truth_dynamics)
 from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig, AscentCoastGuidanceProblem
 from ps_guidance.realtime.ascent_guidance import AscentGuidanceProblem
-from ps_guidance.realtime.engine import GuidanceEngine, engine_switches
+from ps_guidance.realtime.engine import GuidanceEngine
 from ps_guidance.realtime.types import CommandStatus, MeasuredState
 
 from .cases import FlightCase
@@ -150,8 +150,8 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
     last_report = time.perf_counter()
     while t < end - 1e-12:
         step = min(h, end - t, next_cycle - t if next_cycle > t else h)
-        switch = _next_engine_switch(engine, t)
-        if t + 1e-9 < switch < t + step:
+        switch = next((x for x in engine.flown_switches() if x > t + 1e-9), math.inf)
+        if switch < t + step:
             # end the step on the engine's off/on switch: RK4 across it (stages on both sides of a thrust
             # jump) delivered the burn's last step with the wrong weight. Seen: a cut-off 22 ms into a
             # 50-ms step flew 8 ms of it, and the apogee came out 1.4 km below the plan (~100 km/s of
@@ -190,15 +190,6 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
                         dynamic_pressure=np.array(log_q), sensed_acceleration_g=np.array(log_a),
                         command_status=np.array(log_s), engine=engine, preflight=preflight_snapshot,
                         end_reason=end_reason, wall_time_s=time.perf_counter() - started, mission=mission)
-
-
-def _next_engine_switch(engine: GuidanceEngine, t: float) -> float:
-    """The first engine switch after ``t`` of the plans being flown (:func:`engine_switches`); inf if none."""
-    active = engine._active
-    if active is None:
-        return math.inf
-    times = [x for plan in active if plan is not None for x in engine_switches(plan)]
-    return min((x for x in times if x > t + 1e-9), default=math.inf)
 
 
 def status_counts(result: FlightResult) -> dict[str, int]:

@@ -38,7 +38,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
-from ps_guidance.models import STANDARD_GRAVITY
+from ps_guidance.models import STANDARD_GRAVITY, orbital_elements
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Problem
 from ps_guidance.problems.rea.ascent_single_stage_coast import (GLIDE_MAX_THRUST_ACCELERATION_G,
@@ -156,18 +156,6 @@ COAST_START_TIME = "coast_start_t"
 
 def _radius(r):
     return ca.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
-
-
-def apogee_radius(r, v, mu: float) -> float:
-    """Apogee radius a (1 + e) of the Kepler orbit through (r, v) [m] (inf if not bound)."""
-    r, v = np.asarray(r, dtype=float), np.asarray(v, dtype=float)
-    energy = 0.5 * float(v @ v) - mu / float(np.linalg.norm(r))
-    if energy >= 0.0:
-        return math.inf
-    a = -mu / (2.0 * energy)
-    h = np.cross(r, v)
-    e = math.sqrt(max(0.0, 1.0 + 2.0 * energy * float(h @ h) / mu ** 2))
-    return a * (1.0 + e)
 
 
 def _add_kepler_coast(problem: Problem, mission: AscentMission, config: AscentCoastGuidanceConfig, start) -> None:
@@ -394,7 +382,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         if self._apogee_target is None or self._apogee_target[0] != plan.snapshot.plan_id:
             x_plan = np.array([solution.phase("burn1").final()[n] for n in STATES])
             loss = self.drag_loss(x_plan)
-            self._apogee_target = (plan.snapshot.plan_id, loss, apogee_radius(*self._arc_start(x_plan, loss), mu))
+            self._apogee_target = (plan.snapshot.plan_id, loss, orbital_elements(*self._arc_start(x_plan, loss), mu).apogee_radius)
         _, loss, target = self._apogee_target
         try:
             extended = plan.with_engine_off(planned, latest)
@@ -402,7 +390,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             return None
 
         def apogee_reached(t, x):
-            return apogee_radius(*self._arc_start(x, loss), mu) - target
+            return orbital_elements(*self._arc_start(x, loss), mu).apogee_radius - target
 
         self.engine_off_time = engine.first_crossing(state, extended.command, apogee_reached, latest,
                                                      default=planned, switches=engine_switches(extended))
@@ -635,5 +623,5 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         return PiecewiseLglInterpolant(solution, "T", start=self._coast_start(solution))
 
 
-__all__ = ["AscentCoastGuidanceConfig", "apogee_radius", "AscentCoastGuidanceProblem", "COAST_PARAMETER", "MODES", "MODE_PHASES",
+__all__ = ["AscentCoastGuidanceConfig", "AscentCoastGuidanceProblem", "COAST_PARAMETER", "MODES", "MODE_PHASES",
            "build_guidance_problem", "mode_mesh", "offline_plan"]

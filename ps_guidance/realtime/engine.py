@@ -255,6 +255,13 @@ class GuidanceEngine:
         snapshot = self.replan(state, wall_budget_s)
         return self.command_at(state.time), snapshot
 
+    def flown_switches(self) -> tuple[float, ...]:
+        """Sorted engine on/off times of the plans ``command_at`` reads (the active plan and, before its
+        start, the previous one): integrations of the flown commands end their steps on them."""
+        if self._active is None:
+            return ()
+        return tuple(sorted(x for plan in self._active if plan is not None for x in engine_switches(plan)))
+
     def command_at(self, t: float) -> Command:
         """The command at mission time ``t`` from the plan being flown (cheap; safe from any thread)."""
         active = self._active
@@ -370,9 +377,7 @@ class GuidanceEngine:
         # end there, or the jump inside a step biases the prediction by ~1 % of a step's thrust increment
         plan = self._active[0]
         jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
-        for flown in self._active:                   # ignitions and cut-offs inside the interval, too (the
-            if flown is not None:                    # previous plan's before t_start)
-                jumps |= set(engine_switches(flown))
+        jumps |= set(self.flown_switches())        # ignitions and cut-offs inside the interval, too
         breaks = [t] + sorted(j for j in jumps if t < j < state.time) + [state.time]
         edges = []
         for a, b in zip(breaks[:-1], breaks[1:]):
@@ -404,7 +409,7 @@ class GuidanceEngine:
         x, t = self.problem.state_vector(state), state.time
         steps = max(1, int(math.ceil(span / self.config.prediction_step_s)))
         h = span / steps
-        switches = sorted(x for plan in self._active if plan is not None for x in engine_switches(plan))
+        switches = self.flown_switches()
         while t < t_target - 1e-12:
             step = _step_to_switch(t, min(h, t_target - t), switches)
             x = self._rk4(x, t, step, self.command_at)

@@ -77,6 +77,10 @@ class _EngineOffAt:
     def initialize(self, state):
         return None
 
+    def flown_switches(self):
+        from ps_guidance.realtime.engine import engine_switches
+        return engine_switches(self._active[0])
+
     def command_at(self, t):
         from ps_guidance.realtime.types import Command
         on = t < self.t_off
