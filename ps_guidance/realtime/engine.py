@@ -346,6 +346,30 @@ class GuidanceEngine:
         self._record(state.time, plan.status, None, started, budget, solved=False)
         return plan.snapshot
 
+    def refresh_cutoff(self, state: MeasuredState, wait_s: float = 0.05) -> float | None:
+        """In the terminal phase, re-predict the cutoff from ``state`` without a re-plan record; the new
+        cutoff time, or None (not terminal, no target cutoff, an invalid state, or the worker holds the
+        lock longer than ``wait_s``).
+
+        For callers that see states faster than the guidance period (guidance_node answers every 0.1 s state,
+        re-plans every 1 s): the cutoff predicted at a re-plan is flown open loop for up to a period, and any
+        thrust the truth flies differently from the plan's interpolant (sim_node holds each command over its
+        cycle) accumulates into the cutoff speed. Measured over DDS on ours-IV: |dv| 0.32-0.34 m/s, e 9e-5
+        from a 1-s-old prediction."""
+        if not (self.terminal and self.config.cutoff_on_target) or state.invalid_reason() is not None:
+            return None
+        if not self._solve_lock.acquire(timeout=wait_s):
+            return None
+        try:
+            plan, previous = self._active
+            if plan.cutoff_time is not None and state.time >= plan.cutoff_time:
+                return plan.cutoff_time
+            cutoff = self._predict_cutoff(state, plan)
+            self._active = (plan.with_cutoff(cutoff), previous)
+            return cutoff
+        finally:
+            self._solve_lock.release()
+
     def _rk4(self, x: np.ndarray, t: float, h: float, command_at) -> np.ndarray:
         adapter = self.problem
 

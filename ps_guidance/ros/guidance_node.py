@@ -98,13 +98,46 @@ PENDULUM_NOMINAL_ANGLE_DEG = 15.0     # Yan Eq. 2.98: the guidance's pre-flight 
 
 
 class EngineLaw:
-    """The engine seen as a guidance law: the command at the state's time from the current plan (no ROS)."""
+    """The engine seen as a guidance law: the command at the state's time from the current plan (no ROS).
 
-    def __init__(self, engine):
+    ``hold_midpoint``: the simulator holds each command until the next state (zero-order hold over the state
+    spacing, measured here from consecutive states). A powered command is therefore sampled at the middle of
+    the interval it will be held over (ended early by a scheduled engine-off or cut-off inside it), so that
+    the impulse flown agrees with the plan's interpolant to second order in the spacing. Sampled at the
+    interval's start instead, thrust that ramps by ~40 kN/s in the final burn is flown 2 kN off on average,
+    which the engine's thrust estimate then reads as a thrust error (docs/realtime.md, "Estimator over DDS")."""
+
+    MAX_HOLD_S = 1.0        # a longer gap between states is a dropped state, not the actuator's hold
+
+    def __init__(self, engine, hold_midpoint: bool = True):
         self.engine = engine
+        self.hold_midpoint = hold_midpoint
+        self._last_state_time: float | None = None
+        self._hold_s: float | None = None
 
     def command(self, state):
-        return self.command_for(state, state.time)
+        t = float(state.time)
+        if self._last_state_time is not None and t != self._last_state_time:   # the same state twice (lockstep
+            spacing = t - self._last_state_time                                # answer after a re-plan): same hold
+            self._hold_s = spacing if 0.0 < spacing <= self.MAX_HOLD_S else None
+        self._last_state_time = t
+        hold = self._hold_s
+        refresh = getattr(self.engine, "refresh_cutoff", None)
+        if refresh is not None and self.engine.current_plan is not None:
+            refresh(state)           # terminal phase: the cutoff from this state, not from a period-old one
+        command = self.command_for(state, t)
+        if not self.hold_midpoint or hold is None or command.thrust <= 0.0 or command.status in (
+                CommandStatus.WAITING, CommandStatus.CUTOFF, CommandStatus.COAST):
+            return command
+        end = t + hold
+        for limit in (command.engine_off_time, command.cutoff_time):
+            if math.isfinite(limit) and t < limit < end:
+                end = limit
+        middle = self.command_for(state, 0.5 * (t + end))
+        if middle.status != command.status or middle.thrust <= 0.0:
+            return command          # a plan or status change inside the hold: the start sample is the honest one
+        return replace(middle, time=command.time, plan_age=command.plan_age, cutoff_time=command.cutoff_time,
+                       engine_off_time=command.engine_off_time)
 
     def command_for(self, state, t: float):
         """The command the plan gives for mission time ``t`` (the state's time, or later under a delay)."""

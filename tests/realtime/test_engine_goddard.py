@@ -110,3 +110,39 @@ def test_plan_starts_after_the_latency_and_previous_plan_is_flown_until_then(ada
     assert snapshot.times[0] == pytest.approx(0.014)
     assert engine.command_at(0.012).plan_id == first.plan_id
     assert engine.command_at(0.0145).plan_id == snapshot.plan_id
+
+
+def test_refresh_cutoff_repredicts_from_each_state_in_the_terminal_phase(adapter):
+    """``refresh_cutoff`` (guidance_node calls it on every state between re-plans): None before the terminal
+    phase and for an invalid state; in it, the cutoff predicted from the given state, no re-plan record."""
+    engine = GuidanceEngine(adapter, EngineConfig(latency_s=0.002, terminal_time_s=0.015))
+    x, t = np.array([1.0, 0.0, 1.0]), 0.0
+    engine.initialize(state_at(t, x))
+    assert engine.refresh_cutoff(state_at(t, x)) is None
+    h = 1e-4
+
+    def f(tt, xx):
+        c = engine.command_at(tt)
+        return adapter.derivative(tt, xx, c.thrust, c.attitude)
+
+    next_cycle = PERIOD
+    while not engine.terminal:
+        k1 = f(t, x); k2 = f(t + h / 2, x + h / 2 * k1); k3 = f(t + h / 2, x + h / 2 * k2)
+        k4 = f(t + h, x + h * k3)
+        x, t = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
+        if t >= next_cycle - 1e-12:
+            engine.replan(state_at(t, x), None)
+            next_cycle += PERIOD
+        assert t < 0.3
+    planned = engine.current_plan.cutoff_time
+    records = len(engine.records)
+    # 1 % faster climb than the plan's: apogee (the cutoff) comes later
+    faster = engine.refresh_cutoff(state_at(t, x * [1.0, 1.01, 1.0]))
+    assert faster == pytest.approx(engine._predict_cutoff(state_at(t, x * [1.0, 1.01, 1.0]), engine.current_plan))
+    assert faster > planned and engine.current_plan.cutoff_time == faster
+    assert engine.command_at(0.5 * (planned + faster)).status != CommandStatus.CUTOFF
+    assert engine.command_at(faster).status == CommandStatus.CUTOFF
+    assert engine.refresh_cutoff(state_at(t, x)) == pytest.approx(planned, abs=1e-6)   # back to the same state
+    bad = MeasuredState(time=t, position=[0, 0, np.nan], velocity=[0, 0, 0.1], mass=0.9)
+    assert engine.refresh_cutoff(bad) is None
+    assert len(engine.records) == records
