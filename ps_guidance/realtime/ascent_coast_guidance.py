@@ -76,7 +76,7 @@ class AscentCoastGuidanceConfig:
     cutoff_min_altitude, ignition_min_altitude : the coast's ends [m] (the arc is drag-free).
     drag_free_altitude, drag_horizon_s, drag_step_s : the drag loss after cut-off (:meth:`drag_loss`) is
         integrated until the vehicle climbs above this altitude (at most this long), in these steps (5x
-        above 150 km; 4 s: within 0.004 m/s of 0.5 s steps, 3 ms a call). 250 km: with 130 km the flown
+        above 150 km; 4 s: within 0.004 m/s of 0.5 s steps, 0.3 ms a call). 250 km: with 130 km the flown
         apogee ended 0.7 km low (the drag between 130 and 250 km takes 0.3 km of it, ours-III-coast).
         Why a drag loss at all:
         the cut-off is near the arc's perigee at ~97 km and the vehicle climbs through thin air for ~250 s,
@@ -403,33 +403,39 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         ``drag_horizon_s`` [m/s]. The Kepler arc starts with this much less speed: the loss happens near the
         arc's perigee, where an impulsive loss is the first-order model of it."""
         planet, cfg = self.mission.vehicle.planet, self.config
-        mu, omega, mass = planet.mu, planet.rotation_rate, float(x[6])
+        mu, omega, mass, radius_e = planet.mu, planet.rotation_rate, float(x[6]), planet.radius
         area = self._aero.reference_area
-        r, v = np.array(x[:3], dtype=float), np.array(x[3:6], dtype=float)
-        loss = 0.0
+        air = self._atmosphere.density_and_speed_of_sound_scalar
+        # plain floats, not 3-vectors: ~70 steps per call and up to three calls per re-plan; numpy's
+        # per-call overhead on 3-element arrays made this 2.9 ms, floats make it ~0.5 ms (bench_realtime)
+        axial_constant = None if getattr(self._aero, "uses_mach", True) else \
+            float(np.ravel(self._aero.body_coefficients(1.0, 0.0, 0.0, 0.0))[0])
 
-        def accelerations(r, v):
-            altitude = float(np.linalg.norm(r)) - planet.radius
-            v_rel = v - np.array([-omega * r[1], omega * r[0], 0.0])
-            speed = float(np.linalg.norm(v_rel))
-            q = 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * speed * speed
-            mach = speed / float(self._atmosphere.speed_of_sound(max(altitude, 0.0)))
-            axial = float(np.ravel(self._aero.body_coefficients(speed, 0.0, 0.0, mach))[0])
-            drag = -q * area * axial / (mass * speed) * v_rel
-            return -mu * r / float(np.linalg.norm(r)) ** 3 + drag, float(np.linalg.norm(drag))
+        def accelerations(rx, ry, rz, vx, vy, vz):
+            radius = math.sqrt(rx * rx + ry * ry + rz * rz)
+            gravity = -mu / (radius * radius * radius)
+            ux, uy, uz = vx + omega * ry, vy - omega * rx, vz          # air-relative velocity
+            speed = math.sqrt(ux * ux + uy * uy + uz * uz)
+            density, sound = air(max(radius - radius_e, 0.0))
+            axial = axial_constant if axial_constant is not None else \
+                float(np.ravel(self._aero.body_coefficients(speed, 0.0, 0.0, speed / sound))[0])
+            k = 0.5 * density * speed * area * axial / mass       # drag = k * (air-relative velocity), k <= 0
+            return (gravity * rx + k * ux, gravity * ry + k * uy, gravity * rz + k * uz), -k * speed
 
-        elapsed = 0.0
+        rx, ry, rz, vx, vy, vz = (float(c) for c in x[:6])
+        loss = elapsed = 0.0
         while elapsed < cfg.drag_horizon_s:
-            altitude = float(np.linalg.norm(r)) - planet.radius
-            if altitude > cfg.drag_free_altitude and float(r @ v) > 0.0:
+            altitude = math.sqrt(rx * rx + ry * ry + rz * rz) - radius_e
+            if altitude > cfg.drag_free_altitude and rx * vx + ry * vy + rz * vz > 0.0:
                 break
             # Heun: the drag varies slowly; 5x the step once the air is thinner than at the cut-off by e^-10
             h = cfg.drag_step_s * (5.0 if altitude > 150e3 else 1.0)
             elapsed += h
-            a1, d1 = accelerations(r, v)
-            r2, v2 = r + h * v, v + h * a1
-            a2, d2 = accelerations(r2, v2)
-            r, v = r + 0.5 * h * (v + v2), v + 0.5 * h * (a1 + a2)
+            (ax, ay, az), d1 = accelerations(rx, ry, rz, vx, vy, vz)
+            r2x, r2y, r2z, v2x, v2y, v2z = rx + h * vx, ry + h * vy, rz + h * vz, vx + h * ax, vy + h * ay, vz + h * az
+            (bx, by, bz), d2 = accelerations(r2x, r2y, r2z, v2x, v2y, v2z)
+            rx, ry, rz = rx + 0.5 * h * (vx + v2x), ry + 0.5 * h * (vy + v2y), rz + 0.5 * h * (vz + v2z)
+            vx, vy, vz = vx + 0.5 * h * (ax + bx), vy + 0.5 * h * (ay + by), vz + 0.5 * h * (az + bz)
             loss += 0.5 * h * (d1 + d2)
         return loss
 
@@ -455,7 +461,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         """The boost NLP's local drag-loss model at the cut-off state ``x`` (runtime parameters
         :data:`DRAG_LOSS` and :data:`DRAG_MODEL`): the loss there, and its e-folding scales in altitude and
         in sin γ from one finite difference each (+1 km radially; the velocity turned 0.2° up). Three
-        :meth:`drag_loss` calls (~3 ms each). A difference that does not decrease the loss (it always does
+        :meth:`drag_loss` calls (~0.3 ms each). A difference that does not decrease the loss (it always does
         in the air) leaves that scale at 1e9 (no dependence)."""
         planet = self.mission.vehicle.planet
         x = np.asarray(x, dtype=float)

@@ -95,3 +95,43 @@ def test_modes_phases_and_drag_loss():
         r = up * (6371e3 + altitude)
         v = 7800.0 * (math.cos(math.radians(2.0)) * east + math.sin(math.radians(2.0)) * up)
         assert low <= adapter.drag_loss(np.concatenate([r, v, [17e3]])) <= high
+
+
+def test_drag_loss_against_an_independent_integration():
+    """``drag_loss`` (Heun, 4 s steps, plain floats) against DOP853 of the same model: drag opposite to the
+    air-relative velocity, C_A 0.6, A 61 m^2, stopped where the arc climbs through 250 km. Below the
+    drag-free orbits (80 km, 1° up) the arc falls back in and loses kilometres per second; a drag with the
+    wrong sign (the session-4 code integrated one) lost 49 m/s there."""
+    from scipy.integrate import solve_ivp
+
+    from ps_guidance.models.atmosphere import UsStandardAtmosphere1976
+
+    mission = REA_SINGLE_STAGE_GUIDANCE
+    planet, atmosphere = mission.vehicle.planet, UsStandardAtmosphere1976()
+    adapter = AscentCoastGuidanceProblem(mission, AscentCoastGuidanceConfig())
+    start = launch_initial_state(mission.launch_site, planet)
+    up = start.position / np.linalg.norm(start.position)
+    east = np.cross([0.0, 0.0, 1.0], up)
+    east /= np.linalg.norm(east)
+
+    def reference(x):
+        def rate(t, y):
+            r, v = y[:3], y[3:6]
+            radius = np.linalg.norm(r)
+            air = v - np.cross([0.0, 0.0, planet.rotation_rate], r)
+            speed = np.linalg.norm(air)
+            drag = -0.5 * atmosphere.density(max(radius - planet.radius, 0.0)) * speed * 61.0 * 0.6 / x[6] * air
+            return np.concatenate([v, -planet.mu * r / radius ** 3 + drag, [np.linalg.norm(drag)]])
+
+        def climbs_out(t, y):
+            return np.linalg.norm(y[:3]) - planet.radius - 250e3
+        climbs_out.terminal, climbs_out.direction = True, 1
+        return solve_ivp(rate, (0.0, 1500.0), np.concatenate([x[:6], [0.0]]), method="DOP853", rtol=1e-10,
+                         atol=1e-8, events=climbs_out).y[6, -1]
+
+    for altitude, gamma_deg in ((97e3, 2.0), (80e3, 1.0)):
+        r = up * (planet.radius + altitude)
+        v = 7800.0 * (math.cos(math.radians(gamma_deg)) * east + math.sin(math.radians(gamma_deg)) * up)
+        x = np.concatenate([r, v, [17e3]])
+        assert adapter.drag_loss(x) == pytest.approx(reference(x), rel=1e-2)
+    assert adapter.drag_loss(x) > 1e3
