@@ -138,6 +138,10 @@ class GuidanceEngine:
     """See the module docstring."""
 
     def __init__(self, problem: GuidanceProblem, config: EngineConfig = EngineConfig()):
+        if getattr(problem, "horizon", "shrinking") != "shrinking":
+            raise ValueError(f"GuidanceEngine flies a shrinking horizon; {type(problem).__name__} asks for a "
+                             f"{problem.horizon!r} one: regulation problems (receding fixed horizon) run on "
+                             "ps_guidance.realtime.receding.RecedingHorizonEngine")
         self.problem = problem
         self.config = config
         self._active: tuple[ActivePlan, ActivePlan | None] | None = None

@@ -79,7 +79,8 @@ class GuidanceProblem:
     state_names: tuple[str, ...]            # NLP state names, in MeasuredState order
     control_names: tuple[str, ...]          # controls exported in plan snapshots
     max_thrust: float
-    horizon: str = "shrinking"              # "shrinking" (to insertion) or "receding" (fixed length)
+    horizon: str = "shrinking"              # only "shrinking" (to insertion): GuidanceEngine refuses others; the
+                                            # receding fixed horizon is realtime.receding.RecedingHorizonEngine
     thrust_model_scale: float = 1.0         # delivered/nominal thrust the predictions assume (engine estimate)
 
     # -- solve set-up ---------------------------------------------------------------------------------

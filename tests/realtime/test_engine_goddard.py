@@ -146,3 +146,10 @@ def test_refresh_cutoff_repredicts_from_each_state_in_the_terminal_phase(adapter
     bad = MeasuredState(time=t, position=[0, 0, np.nan], velocity=[0, 0, 0.1], mass=0.9)
     assert engine.refresh_cutoff(bad) is None
     assert len(engine.records) == records
+
+
+def test_a_receding_horizon_problem_is_refused_with_a_pointer_to_its_engine(adapter):
+    class Receding(GoddardGuidanceProblem):
+        horizon = "receding"
+    with pytest.raises(ValueError, match="RecedingHorizonEngine"):
+        GuidanceEngine(Receding.__new__(Receding))
