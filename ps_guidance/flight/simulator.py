@@ -160,7 +160,10 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
         x_new = rk4(t, x, step)
         status = engine.command_at(t + step).status
         if status == CommandStatus.CUTOFF:
-            # bisect for the switch time and end the flight exactly there
+            # bisect for the switch time and end the flight there, on the burning side: a step to ``hi`` (just
+            # past the cutoff) read its last RK4 stage with the engine off, which took 1/6 of the partial
+            # step's thrust increment (up to -0.33 m/s at the final burn's ~39 m/s^2; seen -0.18 m/s for a
+            # cutoff 28 ms into a step). ``lo`` is at most 1e-6 s short of the cutoff: < 4e-5 m/s.
             lo, hi = 0.0, step
             while hi - lo > 1e-6:
                 mid = 0.5 * (lo + hi)
@@ -168,8 +171,8 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
                     hi = mid
                 else:
                     lo = mid
-            x = rk4(t, x, hi) if hi > 0 else x
-            t += hi
+            x = rk4(t, x, lo) if lo > 0 else x
+            t += lo
             record(t, x)
             end_reason = "cutoff"
             break

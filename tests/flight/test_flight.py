@@ -118,6 +118,46 @@ def test_truth_integration_steps_onto_an_engine_cutoff():
     assert abs(result.final_state[6] - reference[6]) < 1e-3                  # kg
 
 
+class _CutoffAt(_EngineOffAt):
+    """Full thrust until ``t_cut``, then CUTOFF (the engine's terminal cutoff on the target condition)."""
+
+    def __init__(self, t_cut: float, attitude):
+        super().__init__(1e9, attitude)
+        self.t_cut = t_cut
+
+    def command_at(self, t):
+        from ps_guidance.realtime.types import Command
+        on = t < self.t_cut
+        return Command(time=float(t), status=CommandStatus.OK if on else CommandStatus.CUTOFF,
+                       thrust=REA_SINGLE_STAGE_GUIDANCE.vehicle.max_thrust if on else 0.0,
+                       thrust_direction=np.array([1.0, 0.0, 0.0]), attitude=self.attitude)
+
+
+def test_the_flight_ends_on_a_cutoff_with_the_burn_flown_to_it():
+    """A cutoff 28 ms into a 50-ms step: the last partial step burns up to the cutoff. Before the fix its
+    last RK4 stage read the engine off (just past the cutoff), which lost 1/6 of the partial step's
+    velocity increment: 0.056 m/s here (lift-off acceleration), -0.18 m/s at an ours-III-coast insertion."""
+    mission = REA_SINGLE_STAGE_GUIDANCE
+    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
+    t_cut = 5.028
+    engine = _CutoffAt(t_cut, start.quaternion)
+    case = replace(CASES["rea-I"], cycle_s=math.inf, max_time_s=8.0)
+    result = fly(case, engine=engine)
+    from ps_guidance.flight.simulator import _truth_models
+    atmosphere, aero = _truth_models(case)
+
+    def f(t, x):
+        command = engine.command_at(t)
+        return truth_dynamics(t, x, np.concatenate([[command.thrust], command.attitude]), mission.vehicle,
+                              atmosphere, aero)
+
+    x0 = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
+    reference = solve_ivp(f, (0.0, t_cut), x0, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    assert result.end_reason == "cutoff" and result.final_time == pytest.approx(t_cut, abs=1e-6)
+    assert np.linalg.norm(result.final_state[3:6] - reference[3:6]) < 2e-3   # m/s
+    assert abs(result.final_state[6] - reference[6]) < 1e-2                  # kg
+
+
 def test_cases_are_defined_as_the_thesis_says():
     for name in ("rea-III", "rea-IV"):
         case = CASES[name]
