@@ -44,7 +44,7 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
     assert report.eccentricity < 1e-4
     assert abs(report.inclination_deg - math.degrees(target.inclination)) < 1e-3
     assert report.max_q_pa <= 1.01 * 15e3
-    # The issue-5 target, within 0.5 % of the converged optimum: untimed -0.37 % (0.042103, session 4), timed
+    # The issue-5 target, within 0.5 % of the converged optimum: untimed -0.36 % (0.042099, session 5), timed
     # -0.44 %. Before the session-4 fixes (exact engine switches, the drag loss of the cut-off state, the apogee
     # cut-off; docs/realtime.md) the same untimed flight ended at -3.4 %.
     assert report.final_mass_fraction >= 0.995 * LONG_COAST_OPTIMUM_SIMPLIFIED

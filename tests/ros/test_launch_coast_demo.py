@@ -35,11 +35,11 @@ def test_coast_ascent_over_dds_reaches_the_target_orbit(coast_run):
     _, s = coast_run
     assert s["end"] == "guidance cutoff" and s["command_timeouts"] == 0
     assert abs(s["final_altitude_km"] - 400.0) < 0.1
-    # Measured over DDS with the shipped guidance: +0.21 m/s, e = 5.8e-5 (issue 5: 0.5 m/s, 1e-4). With the
-    # lower burn-2 floors tried, +0.43 / +0.82 m/s and 1.2e-4 / 2.3e-4: the ~3 s, 4 g insertion burn is flown
-    # from 0.1 s zero-order-hold commands and its ignition waits for the next command (docs/realtime.md).
+    # Measured over DDS (issue 5: 0.5 m/s, 1e-4): session 3 +0.21 m/s, e 5.8e-5; session 5, with the terminal
+    # cutoff refreshed from every state and powered commands sampled mid-hold (docs/realtime.md), +0.001 m/s
+    # and e 6.3e-7 / 5.1e-7 in two flights.
     assert abs(s["final_speed_km_s"] - TARGET.speed / 1e3) < 0.5e-3
-    assert s["eccentricity"] < 2e-4           # one DDS flight at 5.8e-5 is not enough to assert 1e-4
+    assert s["eccentricity"] < 1e-4
     assert abs(s["inclination_deg"] - 28.0) < 1e-3
     assert s["max_q_pa"] <= 1.01 * 15_000.0
     assert s["final_time_s"] > 2000.0                      # the long coast was flown
