@@ -45,7 +45,7 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
     assert abs(report.inclination_deg - math.degrees(target.inclination)) < 1e-3
     assert report.max_q_pa <= 1.01 * 15e3
     # The issue-5 target, within 0.5 % of the converged optimum: untimed -0.36 % (0.042099, session 5), timed
-    # -0.44 %. Before the session-4 fixes (exact engine switches, the drag loss of the cut-off state, the apogee
+    # -0.38 %. Before the session-4 fixes (exact engine switches, the drag loss of the cut-off state, the apogee
     # cut-off; docs/realtime.md) the same untimed flight ended at -3.4 %.
     assert report.final_mass_fraction >= 0.995 * LONG_COAST_OPTIMUM_SIMPLIFIED
     assert report.final_time_s > 2000.0                          # it flew the long coast
