@@ -89,15 +89,14 @@ class _EngineOffAt:
                        thrust_direction=np.array([1.0, 0.0, 0.0]), attitude=self.attitude)
 
 
-def test_truth_integration_steps_onto_an_engine_cutoff():
-    """An engine cut-off 22 ms into a 50-ms step: the simulator ends the step on it, so the burn is flown to
-    the switch (before the fix RK4 straddled it and flew ~8 ms of the 22 ms: 0.16 m/s and, at a real
-    cut-off, 1.4 km of apogee)."""
+def _fly_stub_engine(make_engine, switch: float, t_end: float = 8.0):
+    """Fly rea-I open loop for ``t_end`` s with the stand-in engine ``make_engine(switch, attitude)``; returns
+    (flight result, DOP853 of the same truth from lift-off with the switch as a break: (0, switch), then
+    (switch, t_end) if the flight went on)."""
     mission = REA_SINGLE_STAGE_GUIDANCE
     start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
-    t_off = 5.022
-    engine = _EngineOffAt(t_off, start.quaternion)
-    case = replace(CASES["rea-I"], cycle_s=math.inf, max_time_s=8.0)
+    engine = make_engine(switch, start.quaternion)
+    case = replace(CASES["rea-I"], cycle_s=math.inf, max_time_s=t_end)
     result = fly(case, engine=engine)
     from ps_guidance.flight.simulator import _truth_models
     atmosphere, aero = _truth_models(case)
@@ -107,9 +106,19 @@ def test_truth_integration_steps_onto_an_engine_cutoff():
         return truth_dynamics(t, x, np.concatenate([[command.thrust], command.attitude]), mission.vehicle,
                               atmosphere, aero)
 
-    x0 = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
-    burn = solve_ivp(f, (0.0, t_off), x0, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
-    reference = solve_ivp(f, (t_off, 8.0), burn, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    reference = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
+    for a, b in ((0.0, switch), (switch, result.final_time)):
+        if b > a:
+            reference = solve_ivp(f, (a, b), reference, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    return result, reference
+
+
+def test_truth_integration_steps_onto_an_engine_cutoff():
+    """An engine cut-off 22 ms into a 50-ms step: the simulator ends the step on it, so the burn is flown to
+    the switch (before the fix RK4 straddled it and flew ~8 ms of the 22 ms: 0.16 m/s and, at a real
+    cut-off, 1.4 km of apogee)."""
+    t_off = 5.022
+    result, reference = _fly_stub_engine(_EngineOffAt, t_off)
     assert result.times[-1] == pytest.approx(8.0)
     assert np.any(np.isclose(result.times, t_off, atol=1e-9))             # a step ends on the switch
     # measured: 3e-4 m/s and 8e-7 kg (a switch on a step boundary: 1.4e-3 m/s, the RK4 error of these
@@ -137,22 +146,8 @@ def test_the_flight_ends_on_a_cutoff_with_the_burn_flown_to_it():
     """A cutoff 28 ms into a 50-ms step: the last partial step burns up to the cutoff. Before the fix its
     last RK4 stage read the engine off (just past the cutoff), which lost 1/6 of the partial step's
     velocity increment: 0.056 m/s here (lift-off acceleration), -0.18 m/s at an ours-III-coast insertion."""
-    mission = REA_SINGLE_STAGE_GUIDANCE
-    start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
     t_cut = 5.028
-    engine = _CutoffAt(t_cut, start.quaternion)
-    case = replace(CASES["rea-I"], cycle_s=math.inf, max_time_s=8.0)
-    result = fly(case, engine=engine)
-    from ps_guidance.flight.simulator import _truth_models
-    atmosphere, aero = _truth_models(case)
-
-    def f(t, x):
-        command = engine.command_at(t)
-        return truth_dynamics(t, x, np.concatenate([[command.thrust], command.attitude]), mission.vehicle,
-                              atmosphere, aero)
-
-    x0 = np.concatenate([start.position, start.velocity, [mission.vehicle.initial_mass]])
-    reference = solve_ivp(f, (0.0, t_cut), x0, method="DOP853", rtol=1e-11, atol=1e-6).y[:, -1]
+    result, reference = _fly_stub_engine(_CutoffAt, t_cut)
     assert result.end_reason == "cutoff" and result.final_time == pytest.approx(t_cut, abs=1e-6)
     assert np.linalg.norm(result.final_state[3:6] - reference[3:6]) < 2e-3   # m/s
     assert abs(result.final_state[6] - reference[6]) < 1e-2                  # kg
