@@ -92,7 +92,10 @@ class AscentCoastGuidanceConfig:
         [s] (None: free). Why: the final mass is nearly flat in the cut-off time, and the undamped closed loop
         jumped between neighbouring optima (an untimed ours-III-coast flight: 320 -> 384 -> 325 -> 369 -> ...
         -> 356 s; the converged optimum cuts off at 320.5 s). Dispersions move the cut-off by a few seconds
-        over the whole burn, far below this rate.
+        over the whole burn, far below this rate. 0.1 s since session 5: at 0.5 s the damped loop still drifted
+        the cut-off from the pre-flight 320.5 s to 349 s over the burn (−0.36 % on ours-III-coast untimed, −0.91 %
+        on ours-IV-coast); 0.1 s gave −0.29 % / −0.81 %, 0.03 s −0.26 % / −0.73 % (docs/realtime.md). 0.1 s still
+        lets ~300 boost re-plans move it by 30 s for dispersions, beside the apogee cut-off's ±3 s.
     boost_hold_s : no re-solve this close to the planned cut-off. Why 15 s: the last re-plans of burn 1 move the
         cut-off by ±2 s from one cycle to the next (the mass is flat in it), and with 4 s one of them ended
         at a useless relaxed plan (J = −0.14) that the coast then started from.
@@ -131,7 +134,7 @@ class AscentCoastGuidanceConfig:
     tf_max: float = 8000.0
     drag_loss_gradient: bool = True
     drag_model_period_s: float = 10.0
-    cutoff_change_limit_s: float | None = 0.5
+    cutoff_change_limit_s: float | None = 0.1
     boost_hold_s: float = 15.0
     apogee_cutoff: bool = True
     cutoff_max_extension_s: float = 3.0

@@ -48,7 +48,7 @@ def test_flight_meets_the_orbit_targets_and_the_mass_yardstick(coast_flight):
     # -0.38 %. Before the session-4 fixes (exact engine switches, the drag loss of the cut-off state, the apogee
     # cut-off; docs/realtime.md) the same untimed flight ended at -3.4 %.
     assert report.final_mass_fraction >= 0.995 * LONG_COAST_OPTIMUM_SIMPLIFIED
-    assert report.final_time_s > 2000.0                          # it flew the long coast
+    assert report.final_time_s > 1500.0          # the long coast (the short-coast flights end near 980 s)
 
 
 def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight):
@@ -71,7 +71,7 @@ def test_commanded_attitude_stays_unit_and_continuous_over_the_coast():
     plan, previous = fly(untimed("ours-III-coast"), stop_time=800.0).engine._active
     assert plan.snapshot.problem == "rea_ascent_coast_guidance" and plan.coasts
     coast = plan.coasts[0]
-    assert coast.start == pytest.approx(plan.t_start) and coast.end > 2000.0
+    assert coast.start == pytest.approx(plan.t_start) and coast.end > 1500.0
     t = np.linspace(coast.start, coast.end, 2001)
     quats = np.array([plan.command(x).attitude for x in t])
     assert all(plan.command(x).status == CommandStatus.COAST and plan.command(x).thrust == 0.0 for x in t[::50])

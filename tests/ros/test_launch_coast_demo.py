@@ -42,7 +42,7 @@ def test_coast_ascent_over_dds_reaches_the_target_orbit(coast_run):
     assert s["eccentricity"] < 1e-4
     assert abs(s["inclination_deg"] - 28.0) < 1e-3
     assert s["max_q_pa"] <= 1.01 * 15_000.0
-    assert s["final_time_s"] > 2000.0                      # the long coast was flown
+    assert s["final_time_s"] > 1500.0        # the long coast (the short-coast demo ends near 980 s)
     assert s["final_mass_fraction"] > SHORT_COAST_REGRESSION_TABULAR
 
 
