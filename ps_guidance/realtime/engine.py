@@ -67,6 +67,11 @@ class EngineConfig:
     max_iter : IPOPT iteration cap per re-solve (Rea Cases III/IV: 10); None = converge (budget permitting).
     accept_capped_iterate : fly the iterate a capped solve stops at (Rea's scheme) instead of falling back.
     terminal_time_s : stop re-solving when the time-to-go is below this.
+    early_crossing_s : a predicted target crossing more than this before the plan's own final time is taken
+        for a pass-through, not the target, and the cutoff is the plan's final time instead (None: always the
+        first crossing). Seen on dispersed coast flights: descending into the insertion, the last plan turns
+        the velocity at nearly constant speed, |V| = V_f is first met 2.9 s before the plan's end, and the
+        cutoff there left vr = -13.9 m/s (e 1.8e-3) from a plan that ends on target.
     cutoff_on_target : in the terminal phase cut off on the adapter's target condition; False = at the
         plan's final time (Rea: "fly the rest open-loop").
     thrust_mode, attitude_mode : command interpolation between nodes ("lgl"/"spline", "quaternion"/"euler").
@@ -101,6 +106,7 @@ class EngineConfig:
     accept_capped_iterate: bool = False
     terminal_time_s: float = 3.0
     cutoff_on_target: bool = True
+    early_crossing_s: float | None = 0.5
     thrust_mode: str = "lgl"
     attitude_mode: str = "quaternion"
     coast_threshold: float = 1e-3
@@ -448,9 +454,14 @@ class GuidanceEngine:
         """First time the target condition holds, integrating from the measured state with the plan's
         commands (no cutoff applied while predicting); bisection on the last step."""
         adapter = self.problem
-        horizon = adapter.final_time(plan.solution) + max(2.0 * self.config.terminal_time_s, 5.0)
-        return self.first_crossing(state, plan.with_cutoff(None).command, adapter.cutoff_function, horizon,
-                                   default=adapter.final_time(plan.solution), switches=engine_switches(plan))
+        final = adapter.final_time(plan.solution)
+        horizon = final + max(2.0 * self.config.terminal_time_s, 5.0)
+        crossing = self.first_crossing(state, plan.with_cutoff(None).command, adapter.cutoff_function, horizon,
+                                       default=final, switches=engine_switches(plan))
+        early = self.config.early_crossing_s
+        if early is not None and crossing < final - early and final > state.time:
+            return final         # met on the way (see EngineConfig.early_crossing_s): fly the plan to its end
+        return crossing
 
     def first_crossing(self, state: MeasuredState, command_at, condition, horizon: float, *,
                        default: float, switches=()) -> float:

@@ -153,3 +153,20 @@ def test_a_receding_horizon_problem_is_refused_with_a_pointer_to_its_engine(adap
         horizon = "receding"
     with pytest.raises(ValueError, match="RecedingHorizonEngine"):
         GuidanceEngine(Receding.__new__(Receding))
+
+
+def test_a_target_crossing_long_before_the_plans_end_is_not_taken_for_the_cutoff(adapter):
+    """``EngineConfig.early_crossing_s``: a condition already met more than that before the plan's final
+    time is a pass-through (the insertion case: |V| = V_f reached while the plan still turns the velocity);
+    the cutoff is the plan's end. Without the rule, the first crossing (now)."""
+    class MetAlready(GoddardGuidanceProblem):
+        def cutoff_function(self, t, x):
+            return 1.0
+    met = MetAlready(points=20)
+    x = np.array([1.0, 0.0, 1.0])
+    for early, expected in ((0.5 * PERIOD, "final"), (None, "now")):
+        engine = GuidanceEngine(met, EngineConfig(early_crossing_s=early))
+        engine.initialize(state_at(0.0, x))
+        cutoff = engine._predict_cutoff(state_at(0.0, x), engine.current_plan)
+        final = met.final_time(engine._good)
+        assert cutoff == pytest.approx(final if expected == "final" else 0.0)
