@@ -348,13 +348,18 @@ class GuidanceEngine:
         """No more re-solves: refine the cutoff time from the measured state (or, for Rea's open-loop end,
         keep the plan's final time)."""
         self.terminal = True
-        plan, previous = self._active
         if self.config.cutoff_on_target:
-            cutoff = self._predict_cutoff(state, plan)
-            plan = plan.with_cutoff(cutoff)
-            self._active = (plan, previous)
+            self._set_cutoff_from(state)
+        plan = self._active[0]
         self._record(state.time, plan.status, None, started, budget, solved=False)
         return plan.snapshot
+
+    def _set_cutoff_from(self, state: MeasuredState) -> float:
+        """The active plan's cutoff re-predicted from ``state`` (call with the solve lock held)."""
+        plan, previous = self._active
+        cutoff = self._predict_cutoff(state, plan)
+        self._active = (plan.with_cutoff(cutoff), previous)
+        return cutoff
 
     def refresh_cutoff(self, state: MeasuredState, wait_s: float = 0.05) -> float | None:
         """In the terminal phase, re-predict the cutoff from ``state`` without a re-plan record; the new
@@ -371,12 +376,10 @@ class GuidanceEngine:
         if not self._solve_lock.acquire(timeout=wait_s):
             return None
         try:
-            plan, previous = self._active
-            if plan.cutoff_time is not None and state.time >= plan.cutoff_time:
-                return plan.cutoff_time
-            cutoff = self._predict_cutoff(state, plan)
-            self._active = (plan.with_cutoff(cutoff), previous)
-            return cutoff
+            cutoff = self._active[0].cutoff_time
+            if cutoff is not None and state.time >= cutoff:
+                return cutoff
+            return self._set_cutoff_from(state)
         finally:
             self._solve_lock.release()
 

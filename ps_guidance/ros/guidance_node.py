@@ -122,9 +122,7 @@ class EngineLaw:
             self._hold_s = spacing if 0.0 < spacing <= self.MAX_HOLD_S else None
         self._last_state_time = t
         hold = self._hold_s
-        refresh = getattr(self.engine, "refresh_cutoff", None)
-        if refresh is not None and self.engine.current_plan is not None:
-            refresh(state)           # terminal phase: the cutoff from this state, not from a period-old one
+        self.engine.refresh_cutoff(state)    # terminal phase: the cutoff from this state, not a period-old one
         command = self.command_for(state, t)
         if not self.hold_midpoint or hold is None or command.thrust <= 0.0 or command.status in (
                 CommandStatus.WAITING, CommandStatus.CUTOFF, CommandStatus.COAST):
