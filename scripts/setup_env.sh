@@ -16,7 +16,7 @@ BUILD="$ROOT/build"
 STAMPS="$VENV/.ps_guidance_stamps"
 PY_BOOT="${PS_GUIDANCE_PYTHON:-}"
 
-log() { printf '[setup %s] %s\n' "$(date +%H:%M:%S)" "$*"; }
+log() { printf '[setup %s] %s\n' "$(date +%H:%M:%S)" "$*" >&2; }   # stderr: stdout stays the job's (demo --json)
 # This machine's pip configuration names local package folders that may not
 # exist; pip warns about each on every call. Drop only those lines.
 quiet_pip() { "$PY" -m pip "$@" 2>&1 | { grep -v 'is ignored: it is neither a file nor a directory' || true; }; }
