@@ -48,14 +48,13 @@ from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
-from .ascent_guidance import SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion
+from .ascent_guidance import QUATERNION, SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion
 from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
 
 MODES = ("boost", "coast", "insertion")
 COAST_PARAMETER = "coast_dE"            # eccentric-anomaly change over the Kepler coast [rad]
-QUATERNION = ("qx", "qy", "qz", "qw")
 
 
 @dataclass(frozen=True)
@@ -110,7 +109,10 @@ class AscentCoastGuidanceConfig:
     ignition_hold_s : no re-solve this close to the planned ignition.
     preflight_tf_min : the pre-flight plan is the long-coast optimum with t_f ≥ this [s] (None: the short-coast
         local optimum of the offline formulation).
-    warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance (``WarmStartOptions``).
+    warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance (``WarmStartOptions``). mu_init 1e-8 /
+        push 1e-9 since session 6: at 1e-5 / 1e-6 the early exit (acceptable_tol 1e-4 after one iterate) stopped
+        the re-solves with the barrier still holding the controls off their bounds, and the flights lost 0.24 %
+        (III) and 0.29 % (IV) of final mass to it; full convergence gains only 0.006 % more.
     """
 
     near_duration: float = 20.0
@@ -141,8 +143,8 @@ class AscentCoastGuidanceConfig:
     coast_replan_period_s: float = 10.0
     ignition_hold_s: float = 5.0
     preflight_tf_min: float | None = 1300.0
-    warm_mu_init: float = 1e-5
-    warm_push: float = 1e-6
+    warm_mu_init: float = 1e-8
+    warm_push: float = 1e-9
     warm_ipopt: tuple = ()
 
 
@@ -593,7 +595,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             # arc): its raw primal-dual vectors are the best warm start (10 iterations where a shifted guess
             # took 40-100)
             return previous
-        guess = shifted_guess(previous, self.solver.transcribed.mesh, times, self._names())
+        guess = self.shifted(previous, times, self._names())
         if self.mode != "coast":
             return guess
         t_start = float(self.solver.parameter_values[self.solver.transcribed.runtime_index[COAST_START_TIME]])

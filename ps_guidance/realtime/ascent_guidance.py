@@ -23,7 +23,7 @@ model functions, plus what a re-solving guidance loop needs and the thesis build
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
@@ -36,7 +36,7 @@ from ps_guidance.ocp import Free, Phase, Problem
 from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_orbit_insertion, add_roll_constraint,
                                                    aero_model, apply_extras, ascent_flight_quantities, ascent_rates,
                                                    smooth_atmosphere)
-from ps_guidance.solve import Solution, Solver, SolverOptions, WarmStartOptions
+from ps_guidance.solve import Guess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
 from .horizon import GuidanceProblem, shifted_guess
@@ -225,6 +225,55 @@ def guidance_mesh(problem: Problem, config: AscentGuidanceConfig) -> Mesh:
                    far=PhaseMesh.uniform(config.far_points, config.far_segments))
 
 
+QUATERNION = COMMAND_CONTROLS[1:]
+
+
+def continuous_quaternions(solution: Solution) -> Solution:
+    """``solution`` with each node's attitude quaternion replaced by an equivalent one that continues the
+    previous node's: the roll about the thrust axis flipped by 180° where body +Z reversed, and the sign
+    chosen with q·q_prev ≥ 0. Why: with the roll pinned to the launch plane (``fix_roll``) both body +Z
+    up and down satisfy the row, and the NLPs' far phases carry runs of nodes with the roll flipped (seen in
+    every re-plan of ours-III-coast, nodes 6-9 of burn 1, inherited from the pre-flight plan). Both attitudes
+    point the thrust the same way and the guidance aerodynamics are symmetric about it, so the flip costs
+    nothing at the nodes, but any interpolation between such nodes rolls the body through 90°, out of the
+    plane: the shifted warm starts violated the roll row by 0.25. Only the quaternion controls change."""
+    previous = None
+    phases = []
+    for phase in solution.phases:
+        if not all(c in phase.controls for c in QUATERNION):
+            phases.append(phase)
+            continue
+        q = continuous_quaternion_array(np.column_stack([phase.controls[c] for c in QUATERNION]), previous)
+        previous = q[-1]
+        controls = dict(phase.controls, **{c: q[:, i] for i, c in enumerate(QUATERNION)})
+        phases.append(replace(phase, controls=controls))
+    return replace(solution, phases=tuple(phases))
+
+
+def _body_z(q: np.ndarray) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def continuous_quaternion_array(q, previous=None) -> np.ndarray:
+    """Rows of (x, y, z, w) body→inertial quaternions made continuous, starting from ``previous`` (a
+    quaternion or None): a row whose body +Z reverses the previous row's gets the 180° roll about body X
+    (thrust axis kept), then the sign with q·q_prev ≥ 0 (see :func:`continuous_quaternions`)."""
+    q = np.array(q, dtype=float, copy=True)
+    previous_q = None if previous is None else np.asarray(previous, dtype=float)
+    previous_z = None if previous is None else _body_z(previous_q)
+    for k in range(q.shape[0]):
+        x, y, z, w = q[k]
+        body_z = _body_z(q[k])
+        if previous_z is not None and body_z @ previous_z < 0.0:
+            q[k] = (w, z, -y, -x)                   # q ⊗ (180° about body X): X kept, Y and Z reversed
+            body_z = -body_z
+        if previous_q is not None and q[k] @ previous_q < 0.0:
+            q[k] = -q[k]
+        previous_q, previous_z = q[k], body_z
+    return q
+
+
 class AscentFlightAdapter(GuidanceProblem):
     """What every 3-D ascent adapter shares: the measured state as NLP values and vectors, and the numpy
     guidance model (same physics as the NLPs: exact US 1976 instead of its B-spline, the guidance
@@ -257,6 +306,23 @@ class AscentFlightAdapter(GuidanceProblem):
             solver.set_control_bounds(phase, name, low, high, where="initial")
 
     # -- set-up ---------------------------------------------------------------------------------------
+    def shifted(self, previous: Solution, times, names=None) -> Guess:
+        """``previous`` on new phase times for a warm start: states from their polynomials, controls linear
+        between their nodes (``shifted_guess(controls="linear")``: the control polynomials swing between
+        nodes), the quaternions first made continuous (:func:`continuous_quaternions`) and the interpolated
+        ones renormalised (a chord of unit quaternions is shorter than 1)."""
+        guess = shifted_guess(continuous_quaternions(previous), self.solver.transcribed.mesh, times, names,
+                              controls="linear")
+        for pg in guess.phases.values():
+            q = np.vstack([pg.controls[c] for c in QUATERNION])
+            norm = np.linalg.norm(q, axis=0)
+            for i, c in enumerate(QUATERNION):
+                pg.controls[c] = np.where(norm > 0.0, q[i] / np.where(norm > 0.0, norm, 1.0), q[i])
+        return guess
+
+    def warm_guess(self, previous: Solution, times) -> Guess:
+        return self.shifted(previous, times)
+
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
         values = dict(zip(("rx", "ry", "rz"), map(float, state.position)))
         values.update(zip(("vx", "vy", "vz"), map(float, state.velocity)))

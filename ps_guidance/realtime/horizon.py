@@ -26,10 +26,20 @@ from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver
 from .types import MeasuredState
 
 
-def _evaluate_plan(solution: Solution, t: np.ndarray, what: str) -> dict[str, np.ndarray]:
+def _nodal_linear(phase, names, t: np.ndarray) -> dict[str, np.ndarray]:
+    """``names`` of ``phase`` at times ``t`` by linear interpolation of their node values (right-continuous
+    at segment knots, where a control may jump; clamped to the phase)."""
+    times = np.asarray(phase.time, dtype=float)
+    keep = np.ones(times.size, dtype=bool)
+    keep[:-1] = np.diff(times) > 1e-12           # a knot node appears twice: keep the later segment's value
+    return {n: np.interp(t, times[keep], np.asarray(phase.controls[n], dtype=float)[keep]) for n in names}
+
+
+def _evaluate_plan(solution: Solution, t: np.ndarray, what: str, controls: str = "lgl") -> dict[str, np.ndarray]:
     """States+controls (``what="values"``) or dual densities (``"densities"``) of a multi-phase solution at
     times ``t``: each time is read from the first phase whose [t0, tf] holds it; times past the end read the
-    last phase (clamped there), times before the start the first phase."""
+    last phase (clamped there), times before the start the first phase. ``controls="linear"``: controls by
+    linear interpolation of their node values instead of the segment polynomials (see :func:`shifted_guess`)."""
     phases = solution.phases
     owner = np.full(t.size, len(phases) - 1)
     for index in range(len(phases) - 1, -1, -1):
@@ -39,6 +49,8 @@ def _evaluate_plan(solution: Solution, t: np.ndarray, what: str) -> dict[str, np
         phase = phases[index]
         mask = owner == index
         values = phase.interpolate(t[mask]) if what == "values" else phase.interpolate_densities(t[mask])
+        if what == "values" and controls == "linear":
+            values.update(_nodal_linear(phase, phase.controls, t[mask]))
         for name, array in values.items():
             # zeros where the owning phase lacks the variable (e.g. a q slack only the atmospheric phases have)
             out.setdefault(name, np.zeros(t.size))[mask] = array
@@ -46,7 +58,8 @@ def _evaluate_plan(solution: Solution, t: np.ndarray, what: str) -> dict[str, np
 
 
 def shifted_guess(solution: Solution, mesh, times: Mapping[str, tuple[float, float]],
-                  names: Mapping[str, tuple[tuple[str, ...], tuple[str, ...]]] | None = None) -> Guess:
+                  names: Mapping[str, tuple[tuple[str, ...], tuple[str, ...]]] | None = None, *,
+                  controls: str = "lgl") -> Guess:
     """The previous ``solution`` on phase times ``times`` (same phases and variable names), primal and dual.
 
     Used for every warm re-solve: the horizon has moved by one guidance period (and the near-term phase
@@ -55,13 +68,21 @@ def shifted_guess(solution: Solution, mesh, times: Mapping[str, tuple[float, flo
 
     ``names`` = {phase: (state names, control names)} of the target NLP when its phases do not all carry the
     variables of ``solution``'s first phase (a variable no phase of ``solution`` has reads 0).
+
+    ``controls``: "lgl" evaluates the controls' segment polynomials, like the states; "linear" interpolates
+    their node values linearly. Why "linear" exists: a control polynomial is only pinned at its nodes, and
+    through a non-smooth profile (thrust at its bound, then on the 4 g limit) a 16-point one swings between
+    them. Read at the shifted nodes it gave the ascent's warm starts quaternion-norm errors of 0.15 and
+    sensed-acceleration rows 35 % over their limit, which IPOPT then spent its first iterations repairing.
     """
+    if controls not in ("lgl", "linear"):
+        raise ValueError(f"controls must be 'lgl' or 'linear', not {controls!r}")
     phases = {}
     for name, (t0, tf) in times.items():
         state_names, control_names = (names[name] if names is not None else
                                       (solution.phases[0].state_names, solution.phases[0].control_names))
         t = t0 + (tf - t0) * mesh[name].collocation_fractions
-        values = _evaluate_plan(solution, t, "values")
+        values = _evaluate_plan(solution, t, "values", controls)
         densities = _evaluate_plan(solution, t, "densities") if solution.phases[0].dual_densities else None
         zeros = np.zeros(t.size)
         phases[name] = PhaseGuess(float(t0), float(tf), {n: values.get(n, zeros) for n in state_names},

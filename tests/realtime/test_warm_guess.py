@@ -1,0 +1,117 @@
+"""The ascent re-solves' shifted warm start (session 6): controls linear between nodes, quaternions continuous.
+
+Why it matters: an ours-III-coast boost re-plan warm-started from the control polynomials began with
+quaternion-norm and roll rows violated by 0.15-0.35 and sensed-acceleration rows 35 % over their limit
+(the far phase's controls swing between its 16 nodes, and a run of its nodes had the roll flipped by 180°);
+IPOPT spent its first iterations on that, at the low barrier the flights need."""
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from ps_guidance.flight import fly
+from ps_guidance.flight.cases import CASES
+from ps_guidance.realtime.ascent_guidance import _body_z, continuous_quaternion_array
+from ps_guidance.realtime.horizon import shifted_guess
+from ps_guidance.solve.solver import pack_guess
+
+
+def _quaternion(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    return np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
+
+
+def _body_x(q):
+    x, y, z, w = q
+    return np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+
+
+def test_continuous_quaternions_undo_roll_flips_and_sign_flips():
+    # a pitch-over about body Y with node 2 rolled 180° about body X and node 3 negated
+    rows = [_quaternion([0, 1, 0], a) for a in np.linspace(0.0, 0.6, 5)]
+    roll_180 = np.array([1.0, 0.0, 0.0, 0.0])
+    x, y, z, w = rows[2]
+    rx, ry, rz, rw = roll_180                             # rows[2] ⊗ roll_180 (Hamilton product)
+    rows[2] = np.array([w * rx + x * rw + y * rz - z * ry, w * ry - x * rz + y * rw + z * rx,
+                        w * rz + x * ry - y * rx + z * rw, w * rw - x * rx - y * ry - z * rz])
+    rows[3] = -rows[3]
+    raw = np.array(rows)
+    fixed = continuous_quaternion_array(raw)
+    assert _body_z(raw[2]) @ _body_z(raw[1]) < -0.9              # the input really is flipped
+    for k in range(1, 5):
+        assert fixed[k] @ fixed[k - 1] > 0.9                     # neighbours are close as 4-vectors
+        assert _body_z(fixed[k]) @ _body_z(fixed[k - 1]) > 0.9
+    for k in range(5):
+        np.testing.assert_allclose(_body_x(fixed[k]), _body_x(raw[k]), atol=1e-12)   # thrust axis kept
+        assert np.linalg.norm(fixed[k]) == pytest.approx(1.0)
+    np.testing.assert_allclose(fixed, np.array([_quaternion([0, 1, 0], a) for a in np.linspace(0.0, 0.6, 5)]),
+                               atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def boost_replan():
+    """An untimed ours-III-coast flight stopped at 50 s: its engine, adapter and the next re-plan's times."""
+    result = fly(replace(CASES["ours-III-coast"], wall_budget_s=None), stop_time=50.0)
+    engine = result.engine
+    adapter = engine.problem
+    state = engine._last_measured
+    t_start = state.time + 1.0 + engine.config.latency_s
+    predicted = engine._predict(state, t_start)
+    times = adapter.configure(t_start, adapter.states_from_measurement(predicted), engine._good)
+    return engine, adapter, times
+
+
+def _path_violation(adapter, guess, rows=("unit quaternion", "roll", "max sensed acceleration")):
+    """The guess's largest scaled violation of the path rows whose names start with ``rows``."""
+    solver = adapter.solver
+    tp = solver.transcribed
+    x0, _, _ = pack_guess(tp, guess, bounds=(solver.lbx, solver.ubx))
+    g = np.asarray(ca.Function("g", [tp.nlp["x"], tp.nlp["p"]], [tp.nlp["g"]])(x0, solver.parameter_values)).ravel()
+    violation = np.maximum(solver.lbg - g, g - solver.ubg).clip(min=0.0)
+    worst = 0.0
+    for layout in tp.layouts.values():
+        for j, name in enumerate(layout.path_names):
+            if name.startswith(rows):
+                worst = max(worst, float(violation[layout.path_rows[:, j]].max()))
+    return worst
+
+
+def _roll_flipped(solution, phase_name, nodes):
+    """``solution`` with the quaternions of ``nodes`` of one phase rolled 180° about body X (the same thrust
+    pointing, the same roll row), as the pre-flight plans carried them."""
+    phases = []
+    for phase in solution.phases:
+        if phase.name == phase_name:
+            q = np.column_stack([np.asarray(phase.controls[c], float) for c in ("qx", "qy", "qz", "qw")])
+            for k in nodes:
+                x, y, z, w = q[k]
+                q[k] = (w, z, -y, -x)
+            phase = replace(phase, controls=dict(phase.controls, **{c: q[:, i] for i, c in
+                                                                   enumerate(("qx", "qy", "qz", "qw"))}))
+        phases.append(phase)
+    return replace(solution, phases=tuple(phases))
+
+
+def test_the_ascent_warm_start_satisfies_the_attitude_and_acceleration_rows(boost_replan):
+    engine, adapter, times = boost_replan
+    mesh = adapter.solver.transcribed.mesh
+    flipped = _roll_flipped(engine._good, "burn1", range(6, 10))
+    old_way = _path_violation(adapter, shifted_guess(flipped, mesh, times, adapter._names()))
+    shipped = adapter.warm_guess(flipped, times)
+    print("path-row violation of the warm start: polynomial controls %.2e, shipped %.2e"
+          % (old_way, _path_violation(adapter, shipped)))
+    assert old_way > 3e-2
+    assert _path_violation(adapter, shipped) < 0.1 * old_way
+    # unflipped, the linear controls still beat the polynomials (their swing between nodes)
+    assert (_path_violation(adapter, adapter.warm_guess(engine._good, times))
+            < _path_violation(adapter, shifted_guess(engine._good, mesh, times, adapter._names())))
+    for pg in shipped.phases.values():
+        q = np.vstack([pg.controls[c] for c in ("qx", "qy", "qz", "qw")])
+        np.testing.assert_allclose(np.linalg.norm(q, axis=0), 1.0, atol=1e-12)
+
+
+def test_shifted_guess_rejects_an_unknown_control_interpolation(boost_replan):
+    engine, adapter, times = boost_replan
+    with pytest.raises(ValueError, match="controls must be"):
+        shifted_guess(engine._good, adapter.solver.transcribed.mesh, times, adapter._names(), controls="cubic")
