@@ -78,7 +78,8 @@ REA_ENGINE_CLOSED_LOOP = replace(REA_ENGINE_OPEN_LOOP, max_iter=10, accept_cappe
 OURS_LATENCY_S = 0.2          # s: compute latency allowed per cycle (= the re-solve wall budget)
 OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=16, far_segments=1,
                                      q_limit_fraction=0.99, fix_roll=True, coast_attitude_weight=1e-5,
-                                     warm_mu_init=1e-8, warm_push=1e-9)
+                                     warm_mu_init=1e-8, warm_push=1e-9,
+                                     recovery_mu_init=1e-5)
 """Our guidance NLP (docs/realtime.md, "Re-solve speed"): 8 + 16 LGL points, roll pinned, prograde hold
 in coasts, warm IPOPT with mu_init 1e-8 / push 1e-9 and the real-time early exit, 1 % q margin. Why so low a
 barrier: the early exit stops a re-solve a few iterations in, and at mu_init 1e-5 it stopped with the barrier still
@@ -86,7 +87,8 @@ holding the controls off their bounds (thrust below T_max); flown every cycle, t
 the single-phase flights 1 % of final mass (docs/realtime.md, session 6)."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3, soft_deadline_fraction=0.5,
-                           feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True)
+                           feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True,
+                           recovery_switch_fraction=0.6)
 """Our engine: 0.2 s latency = budget; past half the budget the first iterate feasible to 1e-5 (scaled) is flown
 (soft deadline; measured on the wall clock at load 3.5-3.8: 1e-6 left 232 TIME_LIMIT fallbacks in a flight, 1e-5
 87), 10 % of the budget is kept for

@@ -48,7 +48,8 @@ from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
-from .ascent_guidance import QUATERNION, SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion
+from .ascent_guidance import (QUATERNION, SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion,
+                              recovery_options)
 from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
@@ -113,6 +114,8 @@ class AscentCoastGuidanceConfig:
         push 1e-9 since session 6: at 1e-5 / 1e-6 the early exit (acceptable_tol 1e-4 after one iterate) stopped
         the re-solves with the barrier still holding the controls off their bounds, and the flights lost 0.24 %
         (III) and 0.29 % (IV) of final mass to it; full convergence gains only 0.006 % more.
+    recovery_mu_init, recovery_push : the boost re-solve after a failed one runs at this initial barrier and
+        push (``ascent_guidance.recovery_options``; None: no recovery instance).
     """
 
     near_duration: float = 20.0
@@ -146,6 +149,8 @@ class AscentCoastGuidanceConfig:
     warm_mu_init: float = 1e-8
     warm_push: float = 1e-9
     warm_ipopt: tuple = ()
+    recovery_mu_init: float | None = 1e-5
+    recovery_push: float = 1e-6
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -313,7 +318,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                                      ipopt=dict(config.warm_ipopt))
         self.problems = {mode: build_guidance_problem(mission, config, mode) for mode in MODES}
         self.solvers = {mode: Solver(transcribe(self.problems[mode], mode_mesh(config, mode), TranscriptionOptions()),
-                                     solver_options, warm_options if mode == "boost" else converged)
+                                     solver_options, warm_options if mode == "boost" else converged,
+                                     recovery_options(config) if mode == "boost" else None)
                         for mode in MODES}
         self.mode = "boost"
         self._preflight = preflight

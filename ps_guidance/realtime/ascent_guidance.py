@@ -75,6 +75,8 @@ class AscentGuidanceConfig:
     warm_mu_init, warm_push, warm_ipopt : the re-solves' IPOPT instance, ``WarmStartOptions.real_time()``
         (early exit: tol 1e-6, acceptable_tol 1e-4, acceptable_iter 1) with this initial barrier, warm-start
         push/frac and extra IPOPT options ((name, value) pairs, e.g. ``(("acceptable_tol", 1e-3),)``).
+    recovery_mu_init, recovery_push : the re-solve after a failed one runs at this initial barrier and push
+        (:func:`recovery_options`; None: no recovery instance).
     preflight_tf_min : seed the pre-flight plan in the long-coast basin: after Rea's bootstrap (short-coast
         optimum, t_f ≈ 960 s) re-solve the thesis problem with t_f ≥ this bound, continued from it. The
         problem has several local optima (docs/rea_problems.md); with t_f ≥ 1300 s the solve ends at an
@@ -99,6 +101,20 @@ class AscentGuidanceConfig:
     warm_push: float = 1e-9
     warm_ipopt: tuple = ()
     preflight_tf_min: float | None = None
+    recovery_mu_init: float | None = None
+    recovery_push: float = 1e-6
+
+
+def recovery_options(config) -> WarmStartOptions | None:
+    """The warm instance of the re-solve after a failed one (``recovery_mu_init``; None: no such instance):
+    the same early exit at a higher initial barrier. Why: at the low barrier the flights need (1e-8), a
+    re-solve from a state the plans did not foresee (Case IV's q bucket) can need 30-80 iterations, and the
+    next one, warm-started from an older plan, is harder still; misses came in runs of 2-4. At 1e-5 the same
+    re-solves take 5-10 iterations, and one cycle's plan with the thrust a little off its bound costs little."""
+    if config.recovery_mu_init is None:
+        return None
+    return WarmStartOptions(early_exit=True, mu_init=config.recovery_mu_init, push=config.recovery_push,
+                            ipopt=dict(config.warm_ipopt))
 
 
 REA_GUIDANCE = AscentGuidanceConfig(near_duration=None, far_points=20, tf_rate_limit=None)
@@ -425,7 +441,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
         if warm_options is None:
             warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
                                             ipopt=dict(config.warm_ipopt))
-        self.solver = Solver(transcribed, solver_options, warm_options)
+        self.solver = Solver(transcribed, solver_options, warm_options, recovery_options(config))
         self._preflight = preflight
 
     def initial_guess(self):

@@ -100,6 +100,11 @@ class EngineConfig:
     deadline_clock : what the budget is measured in: ``"wall"`` (flight: the guidance computer's own
         core) or ``"thread_cpu"`` (the re-plan thread's CPU time: emulates that dedicated core on a shared
         bench machine, where other jobs make wall time 2–4× the CPU time; benches say which they used).
+    recover_after_failure : the re-solve after a failed one (deadline, solver failure) runs on the adapter's
+        recovery instance (``Solver(recovery_options=)``, e.g. a higher initial barrier), when it has one.
+    recovery_switch_fraction : with a wall budget and a recovery instance, a re-solve with no flyable iterate
+        by this fraction of the budget is stopped, and the rest of the budget goes to the same warm start on
+        the recovery instance (its first feasible iterate is flown). None: no switch within a cycle.
     """
 
     latency_s: float = 0.0
@@ -122,6 +127,8 @@ class EngineConfig:
     post_solve_reserve_fraction: float = 0.0
     estimate_thrust_scale: bool = False
     deadline_clock: str = "wall"
+    recover_after_failure: bool = True
+    recovery_switch_fraction: float | None = None
 
 
 @dataclass(frozen=True)
@@ -160,6 +167,7 @@ class GuidanceEngine:
         self._cpu_started = time.process_time()
         self.thrust_estimator = ThrustScaleEstimator()
         self._last_measured: MeasuredState | None = None
+        self._recovering = False          # the last re-solve failed: the next one runs on the recovery instance
         if config.deadline_clock not in ("wall", "thread_cpu"):
             raise ValueError(f"deadline_clock must be 'wall' or 'thread_cpu', not {config.deadline_clock!r}")
         self._clock = time.thread_time if config.deadline_clock == "thread_cpu" else time.perf_counter
@@ -239,11 +247,28 @@ class GuidanceEngine:
                 remaining = max(wall_budget_s - reserve - elapsed, 1e-3)
                 if self.config.soft_deadline_fraction is not None:
                     soft = max(self.config.soft_deadline_fraction * wall_budget_s - elapsed, 0.0)
-            solution = adapter.solver.solve(guess, max_wall_time=remaining, max_iter=self.config.max_iter,
-                                            feasible_after=soft, feasibility_tol=self.config.feasibility_tol,
-                                            clock=self._clock, costates=False)
+            has_recovery = getattr(adapter.solver, "recovery_options", None) is not None
+            recovery = self._recovering and self.config.recover_after_failure and has_recovery
+            switch = None
+            if (remaining is not None and has_recovery and not recovery
+                    and self.config.recovery_switch_fraction is not None):
+                switch = max(self.config.recovery_switch_fraction * wall_budget_s
+                             - (self._clock() - self._clock_started), 1e-3)
+            solution = adapter.solver.solve(guess, max_wall_time=remaining if switch is None else min(remaining, switch),
+                                            max_iter=self.config.max_iter, feasible_after=soft,
+                                            feasibility_tol=self.config.feasibility_tol, clock=self._clock,
+                                            costates=False, recovery=recovery)
+            if switch is not None and switch < remaining and solution.status == SolveStatus.TIME_LIMIT:
+                # no flyable iterate by the switch: the rest of the budget goes to the recovery instance
+                left = wall_budget_s - reserve - (self._clock() - self._clock_started)
+                if left > 1e-3:
+                    recovery = True
+                    solution = adapter.solver.solve(guess, max_wall_time=left, max_iter=self.config.max_iter,
+                                                    feasible_after=0.0, feasibility_tol=self.config.feasibility_tol,
+                                                    clock=self._clock, costates=False, recovery=True)
             capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
                          and np.isfinite(solution.objective))
+            self._recovering = not (solution.usable or capped_ok)
             if not (solution.usable or capped_ok):
                 why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
                 return self._fallback(state, why, started, wall_budget_s, solution)
@@ -256,6 +281,8 @@ class GuidanceEngine:
                         f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
             else:
                 note = f"capped iterate ({solution.iterations} it, not converged)"
+            if recovery and getattr(adapter.solver, "recovery_options", None) is not None:
+                note = (note + "; " if note else "") + "re-solved on the recovery instance after a failed re-solve"
             new_plan = self._make_plan(solution, predicted, status, note)
             self._active = (new_plan, plan)
             self._record(state.time, status, solution, started, wall_budget_s, solved=True)

@@ -197,7 +197,9 @@ class Solver:
     """
 
     def __init__(self, transcribed: TranscribedProblem, options: SolverOptions | None = None,
-                 warm_options: WarmStartOptions | None = None):
+                 warm_options: WarmStartOptions | None = None, recovery_options: WarmStartOptions | None = None):
+        """``recovery_options``: a second warm instance, used by ``solve(recovery=True)`` (e.g. a higher initial
+        barrier, cheaper and more robust, for the re-solve after one that failed); None: none is built."""
         started = time.perf_counter()
         self.transcribed = transcribed
         self.options = options or SolverOptions()
@@ -212,6 +214,13 @@ class Solver:
         warm.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
                      "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
         self._warm = ca.nlpsol(f"{tp.problem.name}_warm", "ipopt", tp.nlp, warm)
+        self.recovery_options = recovery_options
+        self._recovery = None
+        if recovery_options is not None:
+            recovery = recovery_options.to_casadi(self.options)
+            recovery.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
+                             "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
+            self._recovery = ca.nlpsol(f"{tp.problem.name}_recovery", "ipopt", tp.nlp, recovery)
         self._jac_g = shared["jac_g"]
         self._g_function = self._cold.get_function("nlp_g")
         self.nlpsol_build_time_s = time.perf_counter() - started
@@ -300,7 +309,7 @@ class Solver:
     def solve(self, guess: Solution | Guess | None = None, *, warm: bool | None = None,
               max_iter: int | None = None, max_wall_time: float | None = None,
               feasible_after: float | None = None, feasibility_tol: float = 1e-6,
-              clock=None, costates: bool = True) -> Solution:
+              clock=None, costates: bool = True, recovery: bool = False) -> Solution:
         """Solve with the current bounds/parameters.
 
         guess : None (the problem's own guess), a previous :class:`Solution` (same NLP: its raw
@@ -312,6 +321,7 @@ class Solver:
         clock : the clock both time limits are measured on (default ``time.perf_counter``, wall; a bench on a
             shared machine may pass ``time.thread_time``).
         costates : compute costates with the closure step and the Hamiltonian (skip in tight loops).
+        recovery : a warm solve runs on the recovery instance (``recovery_options``), if one was built.
         """
         tp = self.transcribed
         x0, lam_x0, lam_g0 = tp.x0, None, None
@@ -326,6 +336,8 @@ class Solver:
         if use_warm:
             arguments.update(lam_x0=lam_x0, lam_g0=lam_g0)
         solver = self._warm if use_warm else self._cold
+        if use_warm and recovery and self._recovery is not None:
+            solver = self._recovery
         self._callback.reset(max_iter, max_wall_time, feasible_after, feasibility_tol,
                              (self.lbx, self.ubx, self.lbg, self.ubg), clock or time.perf_counter)
         started = time.perf_counter()

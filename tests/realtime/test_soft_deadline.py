@@ -35,3 +35,20 @@ def test_an_infeasible_iterate_is_not_accepted_and_the_hard_limit_still_applies(
     # tolerance no iterate can meet: the soft deadline never stops the solve, the hard limit does
     timed = goddard_solver.solve(feasible_after=0.0, feasibility_tol=-1.0, max_iter=4)
     assert timed.status is SolveStatus.MAX_ITER and not timed.usable
+
+
+def test_a_warm_solve_runs_on_the_recovery_instance_only_when_asked():
+    from ps_guidance.solve import WarmStartOptions
+    # a recovery instance that can take a single iteration: asked for, it stops there; not asked for, the
+    # ordinary warm instance converges; a cold solve never uses it
+    solver = Solver(transcribe(goddard_cops.setup(), points=20),
+                    recovery_options=WarmStartOptions(ipopt={"max_iter": 1}))
+    assert solver.solve().status is SolveStatus.SOLVED
+    start = solver.solve(feasible_after=0.0, feasibility_tol=1e-6)     # an early iterate: far from optimal
+    assert start.status is SolveStatus.FEASIBLE and solver.recovery_options is not None
+    ordinary = solver.solve(start, recovery=False)
+    assert ordinary.status is SolveStatus.SOLVED and ordinary.iterations > 1
+    recovered = solver.solve(start, recovery=True)
+    assert recovered.iterations <= 1 and recovered.status is not SolveStatus.SOLVED
+    assert solver.solve(None, warm=False, recovery=True).status is SolveStatus.SOLVED
+    assert Solver(transcribe(goddard_cops.setup(), points=20)).recovery_options is None
