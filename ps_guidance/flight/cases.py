@@ -78,17 +78,18 @@ REA_ENGINE_CLOSED_LOOP = replace(REA_ENGINE_OPEN_LOOP, max_iter=10, accept_cappe
 OURS_LATENCY_S = 0.2          # s: compute latency allowed per cycle (= the re-solve wall budget)
 OURS_GUIDANCE = AscentGuidanceConfig(near_duration=20.0, near_points=8, far_points=16, far_segments=1,
                                      q_limit_fraction=0.99, fix_roll=True, coast_attitude_weight=1e-5,
-                                     warm_mu_init=1e-8, warm_push=1e-9,
-                                     recovery_mu_init=1e-5)
-"""Our guidance NLP (docs/realtime.md, "Re-solve speed"): 8 + 16 LGL points, roll pinned, prograde hold
-in coasts, warm IPOPT with mu_init 1e-8 / push 1e-9 and the real-time early exit, 1 % q margin. Why so low a
-barrier: the early exit stops a re-solve a few iterations in, and at mu_init 1e-5 it stopped with the barrier still
-holding the controls off their bounds (thrust below T_max); flown every cycle, that cost ours-III-coast 0.24 % and
-the single-phase flights 1 % of final mass (docs/realtime.md, session 6)."""
+                                     warm_mu_init=1e-5, warm_push=1e-6)
+"""Our single-phase guidance NLP (docs/realtime.md, "Re-solve speed"): 8 + 16 LGL points, roll pinned, prograde
+hold in coasts, warm IPOPT with mu_init 1e-5 / push 1e-6 and the real-time early exit, 1 % q margin. The
+burn-coast-burn guidance (:data:`OURS_COAST_GUIDANCE`) starts its barrier at 1e-8 instead: at 1e-5 the early
+exit stops with the barrier still holding the controls off their bounds (thrust below T_max), which cost
+ours-III-coast 0.24 % of final mass. Here 1e-8 gains 1 % (untimed: ours-III 0.041239 -> 0.041671, ours-IV
+0.042430 -> 0.042863) but, timed, ours-IV's re-plans then took 61-62 ms median (session 6), over the 50 ms
+target this configuration meets; docs/realtime.md, session-6 section."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3, soft_deadline_fraction=0.5,
                            feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True,
-                           recovery_switch_fraction=0.6)
+                           recovery_switch_fraction=0.4)
 """Our engine: 0.2 s latency = budget; past half the budget the first iterate feasible to 1e-5 (scaled) is flown
 (soft deadline; measured on the wall clock at load 3.5-3.8: 1e-6 left 232 TIME_LIMIT fallbacks in a flight, 1e-5
 87), 10 % of the budget is kept for
