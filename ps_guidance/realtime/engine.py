@@ -16,9 +16,9 @@ Each ``replan``:
 2. **Horizon**: the adapter fixes the first node to the predicted state and moves the phase times
    (shrinking to insertion, or receding with a fixed length). Nothing is rebuilt.
 3. **Warm start**: the last *good* solution shifted onto the new horizon, primal and dual
-   (:func:`~.horizon.shifted_guess`), into the warm IPOPT instance (the adapter's settings; the ascent:
-   mu_init 1e-8, pushes 1e-9, early exit: a higher barrier is left holding the controls off their bounds
-   when the early exit stops the solve).
+   (:func:`~.horizon.shifted_guess`), into the warm IPOPT instance (the adapter's settings; the burn–coast–
+   burn ascent: mu_init 1e-8, pushes 1e-9, early exit, since a higher barrier is left holding the controls off
+   their bounds when the early exit stops the solve; the single-phase ascent: 1e-5 / 1e-6).
 4. **Deadline**: IPOPT gets the wall budget left after steps 1–3 (checked every iteration). On timeout,
    failure, or an unusable state the engine keeps flying the previous plan and says so
    (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing. With a
