@@ -14,6 +14,7 @@ from ps_guidance.flight import fly
 from ps_guidance.flight.cases import CASES
 from ps_guidance.realtime.ascent_guidance import _body_z, continuous_quaternion_array
 from ps_guidance.realtime.horizon import shifted_guess
+from ps_guidance.solve import SolveStatus
 from ps_guidance.solve.solver import pack_guess
 
 
@@ -115,3 +116,29 @@ def test_shifted_guess_rejects_an_unknown_control_interpolation(boost_replan):
     engine, adapter, times = boost_replan
     with pytest.raises(ValueError, match="controls must be"):
         shifted_guess(engine._good, adapter.solver.transcribed.mesh, times, adapter._names(), controls="cubic")
+
+
+def test_a_re_solve_out_of_time_at_the_switch_hands_the_cycle_to_the_recovery_instance(boost_replan):
+    engine, adapter, _ = boost_replan
+    solver = adapter.solver
+    assert solver.recovery_options is not None and engine.config.recovery_switch_fraction is not None
+    calls = []
+    real_solve = solver.solve
+
+    def solve(guess, **kw):
+        calls.append(kw.get("recovery", False))
+        if not kw.get("recovery", False):              # the ordinary instance "runs out of time" at the switch
+            return replace(real_solve(guess, **dict(kw, max_iter=1)), status=SolveStatus.TIME_LIMIT)
+        return real_solve(guess, **kw)
+
+    solver.solve = solve
+    try:
+        state = engine._last_measured
+        later = replace(state, time=state.time + 1.0, sequence=state.sequence + 1)
+        snapshot = engine.replan(later, wall_budget_s=10.0)
+    finally:
+        del solver.solve
+    assert calls == [False, True]
+    assert snapshot.status.name in ("OK", "INFEASIBLE_RELAXED")
+    assert "recovery instance" in engine.current_plan.reason
+    assert not engine._recovering
