@@ -31,6 +31,7 @@ import numpy as np
 from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body_to_inertial_components,
                                 launch_initial_state, quaternion_norm_squared, sensed_acceleration_squared,
                                 truth_dynamics)
+from ps_guidance.models.attitude import multiply, normalize, rotate
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
 from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_orbit_insertion, add_roll_constraint,
@@ -39,6 +40,7 @@ from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_orbit_
 from ps_guidance.solve import Guess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
+from .attitude_interp import sign_continuous
 from .horizon import GuidanceProblem, shifted_guess
 from .types import MeasuredState
 
@@ -266,28 +268,24 @@ def continuous_quaternions(solution: Solution) -> Solution:
     return replace(solution, phases=tuple(phases))
 
 
-def _body_z(q: np.ndarray) -> np.ndarray:
-    x, y, z, w = q
-    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+_ROLL_180 = np.array([1.0, 0.0, 0.0, 0.0])      # 180° about body X
 
 
 def continuous_quaternion_array(q, previous=None) -> np.ndarray:
     """Rows of (x, y, z, w) body→inertial quaternions made continuous, starting from ``previous`` (a
     quaternion or None): a row whose body +Z reverses the previous row's gets the 180° roll about body X
-    (thrust axis kept), then the sign with q·q_prev ≥ 0 (see :func:`continuous_quaternions`)."""
+    (thrust axis kept), then signs with q·q_prev ≥ 0 (see :func:`continuous_quaternions`)."""
     q = np.array(q, dtype=float, copy=True)
-    previous_q = None if previous is None else np.asarray(previous, dtype=float)
-    previous_z = None if previous is None else _body_z(previous_q)
+    previous_z = None if previous is None else rotate(previous, (0.0, 0.0, 1.0))
     for k in range(q.shape[0]):
-        x, y, z, w = q[k]
-        body_z = _body_z(q[k])
+        body_z = rotate(q[k], (0.0, 0.0, 1.0))
         if previous_z is not None and body_z @ previous_z < 0.0:
-            q[k] = (w, z, -y, -x)                   # q ⊗ (180° about body X): X kept, Y and Z reversed
+            q[k] = multiply(q[k], _ROLL_180)
             body_z = -body_z
-        if previous_q is not None and q[k] @ previous_q < 0.0:
-            q[k] = -q[k]
-        previous_q, previous_z = q[k], body_z
-    return q
+        previous_z = body_z
+    if previous is None:
+        return sign_continuous(q)
+    return sign_continuous(np.vstack([previous, q]))[1:]
 
 
 class AscentFlightAdapter(GuidanceProblem):
@@ -330,10 +328,8 @@ class AscentFlightAdapter(GuidanceProblem):
         guess = shifted_guess(continuous_quaternions(previous), self.solver.transcribed.mesh, times, names,
                               controls="linear")
         for pg in guess.phases.values():
-            q = np.vstack([pg.controls[c] for c in QUATERNION])
-            norm = np.linalg.norm(q, axis=0)
-            for i, c in enumerate(QUATERNION):
-                pg.controls[c] = np.where(norm > 0.0, q[i] / np.where(norm > 0.0, norm, 1.0), q[i])
+            q = normalize(np.column_stack([pg.controls[c] for c in QUATERNION]))
+            pg.controls.update({c: q[:, i] for i, c in enumerate(QUATERNION)})
         return guess
 
     def warm_guess(self, previous: Solution, times) -> Guess:

@@ -281,7 +281,7 @@ class GuidanceEngine:
                         f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
             else:
                 note = f"capped iterate ({solution.iterations} it, not converged)"
-            if recovery and getattr(adapter.solver, "recovery_options", None) is not None:
+            if recovery:
                 note = (note + "; " if note else "") + "re-solved on the recovery instance after a failed re-solve"
             new_plan = self._make_plan(solution, predicted, status, note)
             self._active = (new_plan, plan)

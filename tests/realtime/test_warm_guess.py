@@ -12,7 +12,8 @@ import pytest
 
 from ps_guidance.flight import fly
 from ps_guidance.flight.cases import CASES
-from ps_guidance.realtime.ascent_guidance import _body_z, continuous_quaternion_array
+from ps_guidance.models.attitude import multiply, rotate
+from ps_guidance.realtime.ascent_guidance import continuous_quaternion_array
 from ps_guidance.realtime.horizon import shifted_guess
 from ps_guidance.solve import SolveStatus
 from ps_guidance.solve.solver import pack_guess
@@ -23,19 +24,18 @@ def _quaternion(axis, angle):
     return np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
 
 
+def _body_z(q):
+    return rotate(q, (0.0, 0.0, 1.0))
+
+
 def _body_x(q):
-    x, y, z, w = q
-    return np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    return rotate(q, (1.0, 0.0, 0.0))
 
 
 def test_continuous_quaternions_undo_roll_flips_and_sign_flips():
     # a pitch-over about body Y with node 2 rolled 180° about body X and node 3 negated
     rows = [_quaternion([0, 1, 0], a) for a in np.linspace(0.0, 0.6, 5)]
-    roll_180 = np.array([1.0, 0.0, 0.0, 0.0])
-    x, y, z, w = rows[2]
-    rx, ry, rz, rw = roll_180                             # rows[2] ⊗ roll_180 (Hamilton product)
-    rows[2] = np.array([w * rx + x * rw + y * rz - z * ry, w * ry - x * rz + y * rw + z * rx,
-                        w * rz + x * ry - y * rx + z * rw, w * rw - x * rx - y * ry - z * rz])
+    rows[2] = multiply(rows[2], [1.0, 0.0, 0.0, 0.0])          # rolled 180° about body X
     rows[3] = -rows[3]
     raw = np.array(rows)
     fixed = continuous_quaternion_array(raw)
@@ -86,8 +86,7 @@ def _roll_flipped(solution, phase_name, nodes):
         if phase.name == phase_name:
             q = np.column_stack([np.asarray(phase.controls[c], float) for c in ("qx", "qy", "qz", "qw")])
             for k in nodes:
-                x, y, z, w = q[k]
-                q[k] = (w, z, -y, -x)
+                q[k] = multiply(q[k], [1.0, 0.0, 0.0, 0.0])
             phase = replace(phase, controls=dict(phase.controls, **{c: q[:, i] for i, c in
                                                                    enumerate(("qx", "qy", "qz", "qw"))}))
         phases.append(phase)
