@@ -35,7 +35,8 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from ps_guidance.flight import case_named, fly, format_table, report_of  # noqa: E402
-from ps_guidance.flight.reference import basin_optimum, converged_optimum, long_coast_optimum  # noqa: E402
+from ps_guidance.flight.reference import (NOMINAL_MODEL, basin_optimum, converged_optimum,  # noqa: E402
+                                          long_coast_optimum, model_of)
 
 REA_CPU_PER_RESOLVE_S = 74.0      # Rea (2001) Ch. 8: CPU per 10-iteration re-optimisation (74-93 s)
 
@@ -63,14 +64,16 @@ def targets(report, reference, clock: str = "wall") -> dict:
     }
 
 
-def yardsticks(aero: str, report) -> dict:
+def yardsticks(aero: str, report, model: tuple = NOMINAL_MODEL) -> dict:
     """Mass against the open-loop optimum of the basin flown (the yardstick of the targets) and against the
-    best optimum known (short- and long-coast basins; flight/reference.py)."""
-    basin = basin_optimum(aero, report.final_time_s)
-    best = max(converged_optimum(aero), long_coast_optimum(aero), key=lambda o: o.mass_fraction)
+    best optimum known (short- and long-coast basins; flight/reference.py), both on the truth ``model`` (a
+    dispersed flight's thrust, Isp and density scales: :func:`model_of`)."""
+    basin = basin_optimum(aero, report.final_time_s, model=model)
+    best = max(converged_optimum(aero, model=model), long_coast_optimum(aero, model=model),
+               key=lambda o: o.mass_fraction)
     return {"basin": basin.basin, "basin_optimum": basin.mass_fraction, "basin_tf_s": basin.final_time_s,
             "vs_basin_pct": 100 * (report.final_mass_fraction / basin.mass_fraction - 1),
-            "best_optimum": best.mass_fraction, "best_tf_s": best.final_time_s,
+            "best_optimum": best.mass_fraction, "best_tf_s": best.final_time_s, "model": list(model),
             "vs_best_pct": 100 * (report.final_mass_fraction / best.mass_fraction - 1)}
 
 
@@ -219,7 +222,7 @@ def main() -> int:
         try:
             for seed, report in zip(seeds, flown):          # printed as each flight lands (in seed order)
                 reports.append(report)
-                mark = yardsticks(aero, report)
+                mark = yardsticks(aero, report, model_of(case_named(args.base, seed).dispersions))
                 marks.append(mark)
                 print(json.dumps({"seed": seed, **report.to_json(), "yardsticks": mark,
                                   "targets": targets(report, mark["basin_optimum"], args.clock)}), flush=True)

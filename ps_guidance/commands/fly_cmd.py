@@ -16,7 +16,8 @@ solve_time_p99_s, deadline_misses, status_counts). Progress goes to stderr.
 ``--reference`` also solves the converged open-loop optima of the truth model (flight/reference.py): the
 best trajectory with the flight's own t_f (``basin_optimum``; adds ``reference_mass_fraction`` and
 ``mass_fraction_vs_reference_pct``) and the best one at any t_f (``long_coast_optimum``; adds
-``best_mass_fraction``, ``best_final_time_s`` and ``mass_fraction_vs_best_pct``). Launch cases only.
+``best_mass_fraction``, ``best_final_time_s`` and ``mass_fraction_vs_best_pct``). Launch cases only. A
+dispersed flight is judged on its own truth model (its thrust, Isp and density scales; not its wind).
 """
 from __future__ import annotations
 
@@ -80,7 +81,7 @@ def run_fly(args) -> int:
         print(f"unknown flight {args.case!r}; known: {', '.join(flight_names())}", file=sys.stderr)
         return 2
     from ps_guidance.flight import case_named, fly, format_table, report_of
-    from ps_guidance.flight.reference import basin_optimum, long_coast_optimum
+    from ps_guidance.flight.reference import basin_optimum, long_coast_optimum, model_of
 
     try:
         case = case_named(args.case, args.seed)
@@ -92,8 +93,9 @@ def run_fly(args) -> int:
     report = report_of(result)
     reference = best = None
     if args.reference:
-        reference = basin_optimum(case.truth_aero, report.final_time_s).mass_fraction
-        best = long_coast_optimum(case.truth_aero)
+        model = model_of(case.dispersions)      # a dispersed flight is judged on its own truth model
+        reference = basin_optimum(case.truth_aero, report.final_time_s, model=model).mass_fraction
+        best = long_coast_optimum(case.truth_aero, model=model)
     if args.plot:
         plot_flight(result, args.plot)
     if args.json:

@@ -20,12 +20,20 @@ loop may end at. So:
 * :func:`basin_optimum` — the yardstick of a flight: the long-coast optimum if the flight's t_f is nearer
   its t_f, else the best trajectory with the flight's own t_f (rounded to 10 s), i.e. the best a flight of
   that duration could have flown. docs/realtime.md ("mass yardstick") explains the choice.
+
+Each takes ``model``, the (thrust, Isp, density) scales of a **dispersed** truth model (:func:`model_of` a
+:class:`~ps_guidance.models.truth.Dispersions`; default nominal): its optimum is the yardstick of a dispersed
+flight. It is solved warm from the nominal optimum of the same basin on the fine mesh. The truth's wind and
+the initial-state and navigation errors are not in it (the problem has no wind model; the lift-off state is
+the nominal one).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
+
+NOMINAL_MODEL = (1.0, 1.0, 1.0)     # (thrust, Isp, density) scales of the undispersed truth model
 
 
 @dataclass(frozen=True)
@@ -38,6 +46,20 @@ class ConvergedOptimum:
     basin: str = "short-coast"
     tf_bound_active: bool = False       # t_f held (a fixed-t_f yardstick) or on its lower bound
     coast_s: float = math.nan           # engine off between cut-off and the insertion burn [s]
+    model: tuple = NOMINAL_MODEL        # (thrust, Isp, density) scales of the truth model solved
+
+
+def model_of(dispersions) -> tuple:
+    """The (thrust, Isp, density) scales of ``dispersions`` (None: nominal), rounded to 1e-9 (a cache key)."""
+    if dispersions is None:
+        return NOMINAL_MODEL
+    return tuple(round(float(v), 9) for v in (dispersions.thrust_scale, dispersions.isp_scale,
+                                               dispersions.density_scale))
+
+
+def _model_kwargs(model: tuple) -> dict:
+    thrust, isp, density = model
+    return {"thrust_scale": thrust, "isp_scale": isp, "density_scale": density}
 
 
 @lru_cache(maxsize=None)
@@ -57,57 +79,77 @@ def _meshes(points: int, segments: int):
     return (fine,) if (int(points), int(segments)) == (coarse[0]["burn1"], coarse[1]) else (coarse, fine)
 
 
-def _optimum(solution, aero: str, basin: str, tf_bound_active: bool) -> ConvergedOptimum:
+def _optimum(solution, aero: str, basin: str, tf_bound_active: bool, model: tuple) -> ConvergedOptimum:
     from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
     summary = bcb.phase_summary(solution)
     return ConvergedOptimum(aero, float(solution.objective), summary["final_time_s"], solution.status.value,
                             solution.mesh.describe(), basin=basin, tf_bound_active=tf_bound_active,
-                            coast_s=summary["coast_s"])
+                            coast_s=summary["coast_s"], model=model)
 
 
-@lru_cache(maxsize=None)
-def fixed_final_time_optimum(aero: str, final_time_s: float, points: int = 20, segments: int = 3) -> ConvergedOptimum:
-    """The best trajectory reaching the orbit at ``final_time_s`` (converged in N, t_f held)."""
+def _converged(aero: str, model: tuple, points: int, segments: int, nominal_solution, **hold):
+    """The last solution of the N continuation (nominal model: from the bootstrap seed) or, for a dispersed
+    model, the fine-mesh re-solve from ``nominal_solution()`` (the nominal optimum of the same basin)."""
     from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
-    _, start = _seed(aero)
-    solution = bcb.converge_in_n(start, aero=aero, meshes=_meshes(points, segments),
-                                 final_time_s=float(final_time_s))[-1][1]
-    return _optimum(solution, aero, f"t_f = {final_time_s:.0f} s", True)
+    if model == NOMINAL_MODEL:
+        _, start = _seed(aero)
+        meshes = _meshes(points, segments)
+    else:
+        start = nominal_solution()
+        meshes = _meshes(points, segments)[-1:]
+    return bcb.converge_in_n(start, aero=aero, meshes=meshes, setup_kwargs=_model_kwargs(model), **hold)[-1][1]
 
 
 @lru_cache(maxsize=None)
-def converged_optimum(aero: str, points: int = 20, segments: int = 3) -> ConvergedOptimum:
+def _fixed_final_time_solution(aero: str, final_time_s: float, points: int, segments: int, model: tuple):
+    return _converged(aero, model, points, segments,
+                      lambda: _fixed_final_time_solution(aero, final_time_s, points, segments, NOMINAL_MODEL),
+                      final_time_s=float(final_time_s))
+
+
+@lru_cache(maxsize=None)
+def _long_coast_solution(aero: str, tf_min: float, points: int, segments: int, model: tuple):
+    return _converged(aero, model, points, segments,
+                      lambda: _long_coast_solution(aero, tf_min, points, segments, NOMINAL_MODEL),
+                      min_final_time_s=float(tf_min))
+
+
+def fixed_final_time_optimum(aero: str, final_time_s: float, points: int = 20, segments: int = 3,
+                             model: tuple = NOMINAL_MODEL) -> ConvergedOptimum:
+    """The best trajectory reaching the orbit at ``final_time_s`` (converged in N, t_f held)."""
+    solution = _fixed_final_time_solution(aero, float(final_time_s), int(points), int(segments), tuple(model))
+    return _optimum(solution, aero, f"t_f = {final_time_s:.0f} s", True, tuple(model))
+
+
+def converged_optimum(aero: str, points: int = 20, segments: int = 3,
+                      model: tuple = NOMINAL_MODEL) -> ConvergedOptimum:
     """Short-coast yardstick: the best trajectory with the t_f of Rea's single-phase 20-node optimum."""
     single, _ = _seed(aero)
-    held = fixed_final_time_optimum(aero, round(float(single.phase().tf), 1), points, segments)
-    return ConvergedOptimum(held.aero, held.mass_fraction, held.final_time_s, held.status, held.mesh,
-                            basin="short-coast", tf_bound_active=True, coast_s=held.coast_s)
+    held = fixed_final_time_optimum(aero, round(float(single.phase().tf), 1), points, segments, model)
+    return replace(held, basin="short-coast", tf_bound_active=True)
 
 
-@lru_cache(maxsize=None)
-def long_coast_optimum(aero: str, tf_min: float = 1300.0, points: int = 20, segments: int = 3) -> ConvergedOptimum:
+def long_coast_optimum(aero: str, tf_min: float = 1300.0, points: int = 20, segments: int = 3,
+                       model: tuple = NOMINAL_MODEL) -> ConvergedOptimum:
     """The free optimum with t_f ≥ ``tf_min``: the long coast to the apogee of a transfer ellipse."""
-    from ps_guidance.problems.rea import ascent_single_stage_coast as bcb
-    _, start = _seed(aero)
-    solution = bcb.converge_in_n(start, aero=aero, meshes=_meshes(points, segments),
-                                 min_final_time_s=float(tf_min))[-1][1]
-    optimum = _optimum(solution, aero, "long-coast", False)
-    return ConvergedOptimum(optimum.aero, optimum.mass_fraction, optimum.final_time_s, optimum.status,
-                            optimum.mesh, basin="long-coast", tf_bound_active=bool(optimum.final_time_s < tf_min + 1.0),
-                            coast_s=optimum.coast_s)
+    solution = _long_coast_solution(aero, float(tf_min), int(points), int(segments), tuple(model))
+    optimum = _optimum(solution, aero, "long-coast", False, tuple(model))
+    return replace(optimum, tf_bound_active=bool(optimum.final_time_s < tf_min + 1.0))
 
 
-def basin_optimum(aero: str, final_time_s: float, *, points: int = 20, segments: int = 3) -> ConvergedOptimum:
-    """The open-loop yardstick of a flight ending at ``final_time_s``: the long-coast optimum if its t_f is
-    nearer, else the best trajectory with the flight's t_f (rounded to 10 s)."""
+def basin_optimum(aero: str, final_time_s: float, *, points: int = 20, segments: int = 3,
+                  model: tuple = NOMINAL_MODEL) -> ConvergedOptimum:
+    """The open-loop yardstick of a flight ending at ``final_time_s`` on the truth ``model``: the long-coast
+    optimum if its t_f is nearer, else the best trajectory with the flight's t_f (rounded to 10 s). The
+    basin is chosen on the nominal model's optima (a dispersion moves them by tens of seconds)."""
     long = long_coast_optimum(aero, points=points, segments=segments)
     short = converged_optimum(aero, points, segments)
     if abs(final_time_s - long.final_time_s) < abs(final_time_s - short.final_time_s):
-        return long
-    held = fixed_final_time_optimum(aero, float(round(final_time_s, -1)), points, segments)
-    return ConvergedOptimum(held.aero, held.mass_fraction, held.final_time_s, held.status, held.mesh,
-                            basin="short-coast", tf_bound_active=True, coast_s=held.coast_s)
+        return long if tuple(model) == NOMINAL_MODEL else long_coast_optimum(aero, points=points, segments=segments,
+                                                                             model=model)
+    held = fixed_final_time_optimum(aero, float(round(final_time_s, -1)), points, segments, model)
+    return replace(held, basin="short-coast", tf_bound_active=True)
 
 
-__all__ = ["ConvergedOptimum", "basin_optimum", "converged_optimum", "fixed_final_time_optimum",
-           "long_coast_optimum"]
+__all__ = ["NOMINAL_MODEL", "ConvergedOptimum", "basin_optimum", "converged_optimum", "fixed_final_time_optimum",
+           "long_coast_optimum", "model_of"]

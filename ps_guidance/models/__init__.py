@@ -7,7 +7,8 @@ sources.
 from .aerodynamics import AeroTable, SimplifiedAerodynamics, SmoothTabularAerodynamics, TabularAerodynamics
 from .airdata import (AerodynamicAngles, AltitudeWindProfile, aerodynamic_angles, body_relative_velocity,
                       dynamic_pressure, local_east_north_up, mach_number, relative_velocity)
-from .atmosphere import AtmosphereState, ExponentialAtmosphere, SmoothAtmosphere, UsStandardAtmosphere1976
+from .atmosphere import (AtmosphereState, DensityScaledAtmosphere, ExponentialAtmosphere, SmoothAtmosphere,
+                         UsStandardAtmosphere1976)
 from .attitude import (body_to_inertial_components, body_x_axis_components, euler_zyx_from_matrix,
                        euler_zyx_from_quaternion, inertial_to_body_components, matrix_from_euler_zyx,
                        quaternion_from_euler_zyx, quaternion_from_matrix, quaternion_norm_squared,
@@ -35,7 +36,7 @@ __all__ = [
     "LaunchVehicle", "NO_DISPERSIONS", "OrbitTarget", "OrbitalElements", "PathLimits", "Planet",
     "PlanarLaunchVehicle", "REA_PLANAR_LAUNCH", "REA_SINGLE_STAGE_GUIDANCE", "REA_SINGLE_STAGE_VEHICLE",
     "REA_TARGET_400KM_28DEG", "REA_TWO_STAGE", "REA_TWO_STAGE_VEHICLE", "STANDARD_GRAVITY",
-    "SimplifiedAerodynamics", "SmoothAtmosphere", "SmoothTabularAerodynamics", "Stage", "TabularAerodynamics",
+    "SimplifiedAerodynamics", "SmoothAtmosphere", "DensityScaledAtmosphere", "SmoothTabularAerodynamics", "Stage", "TabularAerodynamics",
     "TranslationalRates", "UsStandardAtmosphere1976", "aerodynamic_angles", "body_relative_velocity",
     "body_to_inertial_components", "body_x_axis_components", "cartesian_dynamics", "dynamic_pressure",
     "euler_zyx_from_matrix", "euler_zyx_from_quaternion", "flight_quantities", "goddard_dynamics",

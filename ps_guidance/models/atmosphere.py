@@ -351,3 +351,21 @@ class SmoothAtmosphere:
         import casadi as ca
 
         return self._evaluate(lambda h: self._a(ca.fmin(ca.fmax(h, self.h_min), self.h_max)), altitude)
+
+
+class DensityScaledAtmosphere:
+    """``base`` with its density multiplied by ``scale`` (a density dispersion, e.g. ±10 %); pressure and speed
+    of sound unchanged. Generic: works on CasADi symbols, numpy arrays and floats, like ``base``. The planning
+    problems use it to pose the open-loop optimum of a dispersed truth model (flight/reference.py)."""
+
+    def __init__(self, base, scale: float):
+        self.base, self.scale = base, float(scale)
+
+    def density(self, altitude):
+        return self.base.density(altitude) * self.scale
+
+    def pressure(self, altitude):
+        return self.base.pressure(altitude)
+
+    def speed_of_sound(self, altitude):
+        return self.base.speed_of_sound(altitude)

@@ -34,3 +34,28 @@ def test_basin_of_a_flight(optima):
     flight = reference.basin_optimum("simplified", 1003.0, **COARSE)
     assert flight.tf_bound_active and flight.final_time_s == pytest.approx(1000.0, abs=1e-6)
     assert short.mass_fraction < flight.mass_fraction < long.mass_fraction   # later t_f, more mass
+
+
+def test_dispersed_truth_models_have_their_own_optimum(optima):
+    """The yardstick of a dispersed flight: the optimum of the dispersed truth model (thrust, Isp, density).
+    An Isp 1 % higher, with the same flight, is the rocket equation: ln m_f scales by 1/1.01 (measured:
+    1.03175 against 1.03182). More thrust cuts the gravity loss, thinner air the drag loss."""
+    import math
+    _, long = optima
+    assert reference.long_coast_optimum("simplified", model=reference.NOMINAL_MODEL, **COARSE) == long
+    isp = reference.long_coast_optimum("simplified", model=(1.0, 1.01, 1.0), **COARSE)
+    assert isp.model == (1.0, 1.01, 1.0) and isp.status in ("SOLVED", "ACCEPTABLE")
+    assert isp.mass_fraction == pytest.approx(math.exp(math.log(long.mass_fraction) / 1.01), rel=1e-3)
+    assert reference.long_coast_optimum("simplified", model=(1.02, 1.0, 1.0), **COARSE).mass_fraction > \
+        long.mass_fraction * 1.003
+    thin = reference.long_coast_optimum("simplified", model=(1.0, 1.0, 0.9), **COARSE).mass_fraction
+    thick = reference.long_coast_optimum("simplified", model=(1.0, 1.0, 1.1), **COARSE).mass_fraction
+    assert thin > long.mass_fraction * 1.005 and thick < long.mass_fraction * 0.995
+    # a flight is judged on its own truth model, in the basin it ended in
+    assert reference.basin_optimum("simplified", long.final_time_s, model=(1.0, 1.01, 1.0), **COARSE) == isp
+
+
+def test_model_of_dispersions():
+    from ps_guidance.models import Dispersions
+    assert reference.model_of(None) == reference.NOMINAL_MODEL == reference.model_of(Dispersions())
+    assert reference.model_of(Dispersions(thrust_scale=1.01, isp_scale=0.99, density_scale=1.1)) == (1.01, 0.99, 1.1)

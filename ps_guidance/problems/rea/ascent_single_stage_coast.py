@@ -36,10 +36,11 @@ maxima are the basins of the free problem. :func:`cold_start` seeds from the sin
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, launch_initial_state, orbital_elements,
+from ps_guidance.models import (STANDARD_GRAVITY, DensityScaledAtmosphere, launch_initial_state, orbital_elements,
                                 quaternion_norm_squared, relative_velocity, sensed_acceleration_squared,
                                 terminal_constraint_residuals)
 from ps_guidance.ocp import Free, Phase, Problem
@@ -276,23 +277,42 @@ def _add_coast(problem, *, tf_max, min_altitude, mission=None):
             upper=2.0 * math.pi, scale=1.0)
 
 
+def dispersed_mission(thrust_scale: float = 1.0, isp_scale: float = 1.0, mission=None):
+    """``mission`` (default :data:`MISSION`) whose engine delivers ``thrust_scale`` × T_max at ``isp_scale`` ×
+    Isp: the planning model of a truth with those dispersions (the truth scales the commanded thrust and the
+    Isp the same way, models/truth.py). The lift-off mass is unchanged."""
+    mission = MISSION if mission is None else mission
+    if thrust_scale == 1.0 and isp_scale == 1.0:
+        return mission
+    engine = mission.vehicle.engine
+    engine = replace(engine, thrust_to_weight=engine.thrust_to_weight * float(thrust_scale),
+                     specific_impulse=engine.specific_impulse * float(isp_scale))
+    return replace(mission, vehicle=replace(mission.vehicle, engine=engine))
+
+
 def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float = TF_MAX, fix_roll: bool = True,
           switch_guesses: tuple = (350.0, 900.0), final_time_guess: float = 960.0,
           min_thrust_acceleration_g: float = MIN_THRUST_ACCELERATION_G,
-          coast_min_altitude: float | None = COAST_MIN_ALTITUDE) -> Problem:
+          coast_min_altitude: float | None = COAST_MIN_ALTITUDE, thrust_scale: float = 1.0,
+          isp_scale: float = 1.0, density_scale: float = 1.0) -> Problem:
     """The burn–coast–burn problem (module docstring). ``tf_max`` bounds every time;
     ``min_thrust_acceleration_g``: the burn floor in g0 (one value, or (burn 1, burn 2)); the coast row
-    ``COAST_ROW`` is ≥ 0 here and can be fixed per solve (:func:`fix_coast_duration`)."""
+    ``COAST_ROW`` is ≥ 0 here and can be fixed per solve (:func:`fix_coast_duration`).
+    ``thrust_scale``/``isp_scale``/``density_scale``: the vehicle and air of a dispersed truth model
+    (:class:`~ps_guidance.models.truth.Dispersions`; :func:`dispersed_mission`), for its open-loop optimum."""
+    mission = dispersed_mission(thrust_scale, isp_scale)
     atmosphere, aerodynamics = _ascent3d.smooth_atmosphere(), _ascent3d.aero_model(aero)
+    if density_scale != 1.0:
+        atmosphere = DensityScaledAtmosphere(atmosphere, density_scale)
     problem = Problem(NAME, sense="maximize", description=DESCRIPTION, objective_units="m_o", objective_scale=0.05)
     floors = (min_thrust_acceleration_g if isinstance(min_thrust_acceleration_g, tuple)
               else (min_thrust_acceleration_g, min_thrust_acceleration_g))
     t1, t2 = switch_guesses
-    _burn_phase(problem, "burn1", t0=0.0, tf=Free(MIN_BURN1_S, tf_max, guess=t1), first=True,
+    _burn_phase(problem, "burn1", t0=0.0, tf=Free(MIN_BURN1_S, tf_max, guess=t1), first=True, mission=mission,
                 atmosphere=atmosphere, aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll,
                 min_thrust_acceleration=floors[0] * STANDARD_GRAVITY, min_duration=MIN_BURN1_S)
     _burn_phase(problem, "glide", t0=Free(MIN_BURN1_S, tf_max, guess=t1),
-                tf=Free(MIN_BURN1_S, tf_max, guess=t1 + GLIDE_S), first=False, atmosphere=atmosphere,
+                tf=Free(MIN_BURN1_S, tf_max, guess=t1 + GLIDE_S), first=False, mission=mission, atmosphere=atmosphere,
                 aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll, min_thrust_acceleration=0.0,
                 min_duration=MIN_PHASE_S, max_thrust_acceleration=GLIDE_MAX_THRUST_ACCELERATION_G * STANDARD_GRAVITY)
     problem.link("burn1", "glide", continuous=list(_ascent3d.STATES))
@@ -301,11 +321,12 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
     problem.add_boundary_constraint(GLIDE_ROW, lambda ev: ev["glide"].tf - ev["glide"].t0, equals=GLIDE_S,
                                     scale=GLIDE_S)
     _burn_phase(problem, "burn2", t0=Free(MIN_BURN1_S, tf_max, guess=t2),
-                tf=Free(MIN_BURN1_S, tf_max, guess=final_time_guess), first=False, atmosphere=atmosphere,
+                tf=Free(MIN_BURN1_S, tf_max, guess=final_time_guess), first=False, mission=mission,
+                atmosphere=atmosphere,
                 aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll,
                 min_thrust_acceleration=floors[1] * STANDARD_GRAVITY, min_duration=MIN_PHASE_S)
-    _add_coast(problem, tf_max=tf_max, min_altitude=coast_min_altitude)
-    _add_orbit_insertion(problem)
+    _add_coast(problem, tf_max=tf_max, min_altitude=coast_min_altitude, mission=mission)
+    _add_orbit_insertion(problem, mission=mission)
     return problem
 
 
@@ -605,12 +626,14 @@ def hold(solver, *, final_time_s: float | None = None, coast_duration_s: float |
 
 def solve_on_mesh(plan, points, segments=1, *, aero: str = "simplified", final_time_s: float | None = None,
                   coast_duration_s: float | None = None, min_final_time_s: float = MIN_BURN1_S,
-                  max_iter: int = 1500):
+                  max_iter: int = 1500, setup_kwargs: dict | None = None):
     """``plan`` (any phase structure or mesh) re-solved on the mesh ``points``/``segments`` of burn 1, with t_f
     and/or the coast held if given: first warm (primal and dual resampled onto the new mesh: stays in the
-    plan's basin), then, if that fails, cold from the interpolated primal. Returns (solution, CPU s)."""
+    plan's basin), then, if that fails, cold from the interpolated primal. ``setup_kwargs``: more
+    :func:`setup` arguments (e.g. a dispersed model). Returns (solution, CPU s)."""
     import time
-    problem, solver = build_solver(points, segments={"burn1": segments}, setup_kwargs={"aero": aero})
+    problem, solver = build_solver(points, segments={"burn1": segments},
+                                   setup_kwargs={"aero": aero, **dict(setup_kwargs or {})})
     hold(solver, final_time_s=final_time_s, coast_duration_s=coast_duration_s, min_final_time_s=min_final_time_s)
     start = time.process_time()
     solution = None
@@ -636,14 +659,15 @@ def solve_on_mesh(plan, points, segments=1, *, aero: str = "simplified", final_t
 
 def converge_in_n(plan, *, aero: str = "simplified", meshes=N_CONTINUATION, final_time_s: float | None = None,
                   coast_duration_s: float | None = None, min_final_time_s: float = MIN_BURN1_S,
-                  max_iter: int = 1500):
+                  max_iter: int = 1500, setup_kwargs: dict | None = None):
     """The N continuation of one basin: ``plan`` re-solved on each of ``meshes`` in turn (each seeded by the
-    last converged one, t_f / coast held if given). Returns [(mesh description, solution, CPU s)]."""
+    last converged one, t_f / coast held if given; ``setup_kwargs`` as :func:`solve_on_mesh`). Returns
+    [(mesh description, solution, CPU s)]."""
     rows, previous = [], plan
     for points, segments in meshes:
         solution, cpu = solve_on_mesh(previous, points, segments, aero=aero, final_time_s=final_time_s,
                                       coast_duration_s=coast_duration_s, min_final_time_s=min_final_time_s,
-                                      max_iter=max_iter)
+                                      max_iter=max_iter, setup_kwargs=setup_kwargs)
         rows.append((solution.mesh.describe(), solution, cpu))
         if solution.success:
             previous = solution
