@@ -106,6 +106,14 @@ class AscentCoastGuidanceConfig:
         the single insertion burn dearly (180 m/s instead of ~105, -3.4 % final mass).
     cutoff_max_extension_s : the apogee cut-off may extend burn 1 past the plan by at most this [s]
         (holding its last command), and otherwise cuts it short as needed.
+    apogee_cutoff_margin_m : the apogee cut-off aims this much above the plan's apogee [m]. Why: the coast's
+        apogee lands within ±2 km of the aim (the drag loss after cut-off is modelled with the nominal air and
+        the guidance's aerodynamics), and the two errors cost very differently. An apogee above the target is
+        cheap: the insertion burn starts a little before the apogee and removes ~20 m/s of climb rate, about
+        +2 m/s. One below it is dear: the single insertion burn must lift the vehicle and runs for 25–40 s at
+        its thrust floor (a dispersed ours-IV-coast flight with the apogee 1.4 km low ended −2.3 % below its
+        optimum; with this margin −0.48 %). Cost on the nominal flight: −0.075 % of final mass (untimed
+        ours-IV-coast, docs/realtime.md session-7 section).
     coast_replan_period_s : re-plan the coast this often [s] (guidance cycles in between fly the plan).
     ignition_hold_s : no re-solve this close to the planned ignition.
     preflight_tf_min : the pre-flight plan is the long-coast optimum with t_f ≥ this [s] (None: the short-coast
@@ -143,6 +151,7 @@ class AscentCoastGuidanceConfig:
     boost_hold_s: float = 15.0
     apogee_cutoff: bool = True
     cutoff_max_extension_s: float = 3.0
+    apogee_cutoff_margin_m: float = 1000.0
     coast_replan_period_s: float = 10.0
     ignition_hold_s: float = 5.0
     preflight_tf_min: float | None = 1300.0
@@ -399,6 +408,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
             extended = plan.with_engine_off(planned, latest)
         except ValueError:                       # no coast found at the cut-off (coast detection off)
             return None
+
+        target = target + self.config.apogee_cutoff_margin_m
 
         def apogee_reached(t, x):
             return orbital_elements(*self._arc_start(x, loss), mu).apogee_radius - target
