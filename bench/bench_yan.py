@@ -133,6 +133,8 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
     row("solve wall p90", "", "", "solve_time_p90_s", seconds)
     row("solve wall max", "", "", "solve_time_max_s", seconds)
     row("optimal vs best of all kinds", "", "", "envelope_fraction", percent)
+    row("KKT to tol (Yan's 'optimal')", f"{100 * YAN_SLEW['warm_optimal']:.1f} %", f"{100 - 1.1:.1f} %",
+        "solved_fraction", percent)
     row("CPU median", "", "", "cpu_time_median_s", seconds)
     row("CPU p90", "", "", "cpu_time_p90_s", seconds)
     row("iterations median", "", "", "iterations_median", lambda v: f"{v:.0f}")

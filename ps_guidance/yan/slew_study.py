@@ -81,6 +81,7 @@ class SweepRecord:
     iterations: int
     solve_time_s: float
     cpu_time_s: float
+    status: str = ""     # SolveStatus value of the solution (the flown plan's, for the pool)
 
 
 @dataclass
@@ -117,7 +118,9 @@ class SweepResult:
         converged (counted optimal if this kind converged); ``shorter_than_reference``: this kind beat the
         reference by more than the tolerance (the reference missed the optimum there). An extra column,
         ``envelope_fraction``: within the tolerance of the best of *all* kinds, this one included (the
-        reference of the other kinds can itself be a local branch)."""
+        reference of the other kinds can itself be a local branch). ``solved_fraction``: the solver's own test,
+        Yan's reading of "optimal" (SNOPT's optimality exit): IPOPT met its tolerance (SOLVED, not only the
+        acceptable level), whatever branch it converged on."""
         reference = self.best(exclude=kind)
         envelope = self.best()
         index = {float(t): i for i, t in enumerate(self.start_times)}
@@ -143,7 +146,8 @@ class SweepResult:
         return {"samples": len(records), "optimal": optimal, "feasible_only": feasible, "failed": failed,
                 "optimal_fraction": optimal / n, "feasible_only_fraction": feasible / n, "failed_fraction": failed / n,
                 "no_reference": no_reference, "shorter_than_reference": shorter,
-                "envelope_fraction": on_envelope / n, "cpu_time_p90_s": float(np.percentile(cpu, 90)),
+                "envelope_fraction": on_envelope / n,
+                "solved_fraction": sum(r.status == "SOLVED" for r in records) / n, "cpu_time_p90_s": float(np.percentile(cpu, 90)),
                 "solve_time_median_s": float(np.median(times)), "solve_time_mean_s": float(np.mean(times)),
                 "solve_time_p90_s": float(np.percentile(times, 90)), "solve_time_max_s": float(np.max(times)),
                 "cpu_time_median_s": float(np.median(cpu)), "cpu_time_mean_s": float(np.mean(cpu)),
@@ -233,7 +237,8 @@ class SlewStudy:
             solution = self.solve_at(t0, guess, warm=warm)
             cpu = time.process_time() - c0
             result.records.append(SweepRecord(float(t0), kind, float(solution.objective), solution.success,
-                                              solution.iterations, solution.solve_time_s, cpu))
+                                              solution.iterations, solution.solve_time_s, cpu,
+                                              solution.status.value))
             return solution
 
         first = run(start_times[0], None, False, "cold")
@@ -628,7 +633,8 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
     def record(t0, kind, solution, wall, cpu, iterations=None):
         result.records.append(SweepRecord(float(t0), kind, slew_time(solution) if solution is not None else math.nan,
                                           solution is not None and solution.success,
-                                          solution.iterations if iterations is None else iterations, wall, cpu))
+                                          solution.iterations if iterations is None else iterations, wall, cpu,
+                                          solution.status.value if solution is not None else "NONE"))
 
     colds = {}
     if cold:

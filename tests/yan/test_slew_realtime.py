@@ -92,10 +92,10 @@ def test_guess_keeps_its_slew_time_at_a_late_start(realtime):
 def test_sweep_classification_uses_only_the_other_kinds():
     starts = np.array([0.0, 10.0])
     sweep = SweepResult(starts)
-    sweep.records += [SweepRecord(0.0, "warm-forward", 300.0, True, 10, 0.1, 0.1),
-                      SweepRecord(0.0, "cold", 250.0, True, 100, 1.0, 1.0),
-                      SweepRecord(10.0, "warm-forward", 260.0, True, 10, 0.1, 0.1),
-                      SweepRecord(10.0, "cold", math.nan, False, 100, 1.0, 1.0)]
+    sweep.records += [SweepRecord(0.0, "warm-forward", 300.0, True, 10, 0.1, 0.1, "SOLVED"),
+                      SweepRecord(0.0, "cold", 250.0, True, 100, 1.0, 1.0, "ACCEPTABLE"),
+                      SweepRecord(10.0, "warm-forward", 260.0, True, 10, 0.1, 0.1, "SOLVED"),
+                      SweepRecord(10.0, "cold", math.nan, False, 100, 1.0, 1.0, "TIME_LIMIT")]
     forward = sweep.classify("warm-forward")
     assert forward["feasible_only"] == 1                   # 300 s against the cold 250 s
     assert forward["optimal"] == 1 and forward["no_reference"] == 1
@@ -103,6 +103,8 @@ def test_sweep_classification_uses_only_the_other_kinds():
     assert cold["optimal"] == 1 and cold["failed"] == 1 and cold["shorter_than_reference"] == 1
     # the extra column: against the best of all kinds, the kind itself included
     assert forward["envelope_fraction"] == 0.5 and cold["envelope_fraction"] == 0.5
+    # the solver's own test (Yan's "optimal"): tolerance met, on whatever branch
+    assert forward["solved_fraction"] == 1.0 and cold["solved_fraction"] == 0.0
 
 
 def test_branch_pool_merges_duplicates_and_flies_the_shortest(realtime, cold_at_optimum):
