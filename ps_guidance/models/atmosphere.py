@@ -369,3 +369,7 @@ class DensityScaledAtmosphere:
 
     def speed_of_sound(self, altitude):
         return self.base.speed_of_sound(altitude)
+
+    def density_and_speed_of_sound_scalar(self, altitude: float):
+        rho, sound = self.base.density_and_speed_of_sound_scalar(altitude)
+        return rho * self.scale, sound

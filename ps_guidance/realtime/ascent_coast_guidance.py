@@ -114,6 +114,9 @@ class AscentCoastGuidanceConfig:
         its thrust floor (a dispersed ours-IV-coast flight with the apogee 1.4 km low ended −2.3 % below its
         optimum; with this margin −0.48 %). Cost on the nominal flight: −0.075 % of final mass (untimed
         ours-IV-coast, docs/realtime.md session-7 section).
+    density_scale : the planner's air: US 1976 density times this, in the NLP, the predictions and the drag
+        loss (a day-of-launch atmosphere; 1: nominal). The truth's density dispersion is ±10 %; with the
+        truth's own scale here a flight measures what knowing the air is worth (docs/realtime.md, session 7).
     coast_replan_period_s : re-plan the coast this often [s] (guidance cycles in between fly the plan).
     ignition_hold_s : no re-solve this close to the planned ignition.
     preflight_tf_min : the pre-flight plan is the long-coast optimum with t_f ≥ this [s] (None: the short-coast
@@ -152,6 +155,7 @@ class AscentCoastGuidanceConfig:
     apogee_cutoff: bool = True
     cutoff_max_extension_s: float = 3.0
     apogee_cutoff_margin_m: float = 1000.0
+    density_scale: float = 1.0
     coast_replan_period_s: float = 10.0
     ignition_hold_s: float = 5.0
     preflight_tf_min: float | None = 1300.0
@@ -225,7 +229,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
         add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=fixed_start,
                          q_max=q_max if atmospheric else None,
                          q_relaxation_weight=config.q_relaxation_weight if atmospheric else 0.0,
-                         fix_roll=config.fix_roll,
+                         fix_roll=config.fix_roll, density_scale=config.density_scale,
                          min_thrust_acceleration=(floor if name != "burn2" else
                                                   config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
@@ -289,16 +293,18 @@ def mode_mesh(config: AscentCoastGuidanceConfig, mode: str) -> Mesh:
 # The pre-flight plan
 # ------------------------------------------------------------------------------------------------------
 @lru_cache(maxsize=None)
-def offline_plan(aero: str, tf_min: float | None) -> Solution:
+def offline_plan(aero: str, tf_min: float | None, density_scale: float = 1.0) -> Solution:
     """The offline burn–glide–Kepler–burn optimum (:mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`,
-    20/8/10 points) of the guidance aerodynamics: seeded by Rea's single-phase bootstrap, then (``tf_min``)
-    re-solved with t_f ≥ ``tf_min`` into the long-coast basin."""
+    20/8/10 points) of the guidance aerodynamics (and its air: ``density_scale``): seeded by Rea's
+    single-phase bootstrap, then (``tf_min``) re-solved with t_f ≥ ``tf_min`` into the long-coast basin."""
     from ps_guidance.problems.rea import ascent_single_stage, ascent_single_stage_coast as bcb
     from ps_guidance.problems.rea.guess import cold_start
     single = cold_start(ascent_single_stage, 20, setup_kwargs={"aero": aero}).solution
-    plan = bcb.cold_start(None, plan=single, setup_kwargs={"aero": aero}).solution
+    air = {} if density_scale == 1.0 else {"density_scale": float(density_scale)}
+    plan = bcb.cold_start(None, plan=single, setup_kwargs={"aero": aero, **air}).solution
     if tf_min is not None:
-        long, _ = bcb.solve_on_mesh(plan, bcb.DEFAULT_POINTS, 1, aero=aero, min_final_time_s=float(tf_min))
+        long, _ = bcb.solve_on_mesh(plan, bcb.DEFAULT_POINTS, 1, aero=aero, min_final_time_s=float(tf_min),
+                                    setup_kwargs=air)
         if long.success:
             plan = long
     if not plan.success:
@@ -315,7 +321,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
     def __init__(self, mission: AscentMission, config: AscentCoastGuidanceConfig = AscentCoastGuidanceConfig(), *,
                  warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
                  preflight: Solution | None = None):
-        super().__init__(mission, config.aero, config.q_limit_fraction)
+        super().__init__(mission, config.aero, config.q_limit_fraction, config.density_scale)
         self.config = config
         self.relaxed = config.q_relaxation_weight > 0.0
         if warm_options is None:
@@ -539,8 +545,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         return self._offline_guess()
 
     def _offline_guess(self) -> Guess:
-        plan = self._preflight if self._preflight is not None else offline_plan(self.config.aero,
-                                                                                 self.config.preflight_tf_min)
+        plan = self._preflight if self._preflight is not None else offline_plan(
+            self.config.aero, self.config.preflight_tf_min, self.config.density_scale)
         cutoff, ignition, tf = plan.phase("burn1").tf, plan.phase("burn2").t0, plan.phase("burn2").tf
         near_end = min(self.config.near_duration, self.config.near_fraction_cap * cutoff)
         times = {"near": (0.0, near_end), "burn1": (near_end, cutoff), "burn2": (ignition, tf)}

@@ -28,9 +28,9 @@ from typing import Mapping
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, UsStandardAtmosphere1976, body_to_inertial_components,
-                                launch_initial_state, quaternion_norm_squared, sensed_acceleration_squared,
-                                truth_dynamics)
+from ps_guidance.models import (STANDARD_GRAVITY, DensityScaledAtmosphere, UsStandardAtmosphere1976,
+                                body_to_inertial_components, launch_initial_state, quaternion_norm_squared,
+                                sensed_acceleration_squared, truth_dynamics)
 from ps_guidance.models.attitude import multiply, normalize, rotate
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
@@ -127,15 +127,19 @@ constraint when necessary")."""
 def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0, tf, aero: str,
                      fixed_start: bool, q_max: float | None, q_relaxation_weight: float = 0.0,
                      fix_roll: bool = False, coast_attitude_weight: float = 0.0,
-                     min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None) -> Phase:
+                     min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None,
+                     density_scale: float = 1.0) -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
     it per solve); ``min_thrust_acceleration`` [m/s²]: a floor T ≥ a·m (a burn phase cannot hide a coast);
     ``max_thrust_acceleration`` [m/s²]: T ≤ a·m (a glide: the engine trickles, the LGL residual a phase
-    without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`)."""
+    without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`);
+    ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
+    if density_scale != 1.0:
+        atmosphere = DensityScaledAtmosphere(atmosphere, density_scale)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)
@@ -297,7 +301,7 @@ class AscentFlightAdapter(GuidanceProblem):
     state_names = STATES
     control_names = COMMAND_CONTROLS
 
-    def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float):
+    def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float, density_scale: float = 1.0):
         self.mission = mission
         vehicle = mission.vehicle
         self.max_thrust = vehicle.max_thrust
@@ -306,6 +310,8 @@ class AscentFlightAdapter(GuidanceProblem):
         self.q_limit_fraction = q_limit_fraction
         self._liftoff = launch_initial_state(mission.launch_site, vehicle.planet)
         self._atmosphere = UsStandardAtmosphere1976()
+        if density_scale != 1.0:             # the planner's day-of-launch air (see add_flight_phase)
+            self._atmosphere = DensityScaledAtmosphere(self._atmosphere, density_scale)
         self._aero = aero_model(aero, smooth=False)
 
     def liftoff_controls(self) -> dict[str, float]:

@@ -21,6 +21,7 @@ from ps_guidance.realtime.ascent_coast_guidance import (MODE_PHASES, AscentCoast
 from ps_guidance.realtime.types import CommandStatus
 
 LONG_COAST_OPTIMUM_SIMPLIFIED = 0.0422613
+APOGEE_TOLERANCE_M = 300.0
 
 
 def untimed(name: str):
@@ -63,6 +64,20 @@ def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight
     held = [r for r in engine.records if not r.solved]
     assert len(held) > 1000
     assert all(r.status != CommandStatus.SOLVER_FAILED for r in engine.records)
+
+
+def test_the_coast_aims_its_apogee_above_the_target_by_the_margin(coast_flight):
+    """The apogee cut-off aims ``apogee_cutoff_margin_m`` above the target (a low apogee costs the insertion
+    burn dearly, a high one little): the truth's osculating apogee in the drag-free coast lands there."""
+    from ps_guidance.models import orbital_elements
+    planet, target = REA_SINGLE_STAGE_GUIDANCE.vehicle.planet, REA_SINGLE_STAGE_GUIDANCE.target
+    margin = coast_flight.case.guidance.apogee_cutoff_margin_m
+    assert margin == 1000.0
+    coast = np.flatnonzero(coast_flight.command_status == int(CommandStatus.COAST))
+    middle = coast[len(coast) // 2]                     # well above the air: ~250 km and climbing
+    x = coast_flight.states[middle]
+    apogee = orbital_elements(x[:3], x[3:6], planet.mu).apogee_radius
+    assert apogee - target.radius == pytest.approx(margin, abs=APOGEE_TOLERANCE_M)
 
 
 def test_commanded_attitude_stays_unit_and_continuous_over_the_coast():

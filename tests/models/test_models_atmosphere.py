@@ -134,3 +134,20 @@ def test_exponential_atmosphere_app_c1():
     assert atm.density_gradient(1000.0) == pytest.approx(-atm.density(1000.0) / 8500.0)
     h = ca.SX.sym("h")
     assert float(ca.Function("f", [h], [atm.density(h)])(3000.0)) == pytest.approx(atm.density(3000.0))
+
+
+def test_density_scaled_atmosphere_scales_density_only(smooth):
+    """A density dispersion (the planner's day-of-launch air, a dispersed truth's optimum): density times the
+    scale on every path (CasADi symbol, array, the simulator's scalar call), pressure and sound unchanged."""
+    from ps_guidance.models import DensityScaledAtmosphere
+    thin = DensityScaledAtmosphere(smooth, 0.9)
+    h = ca.SX.sym("h")
+    f = ca.Function("rho", [h], [thin.density(h)])
+    assert float(f(30e3)) == pytest.approx(0.9 * float(smooth.density(30e3)), rel=1e-12)
+    z = np.array([0.0, 11e3, 80e3])
+    np.testing.assert_allclose(thin.speed_of_sound(z), smooth.speed_of_sound(z), rtol=0, atol=0)
+    np.testing.assert_allclose(thin.pressure(z), smooth.pressure(z), rtol=0, atol=0)
+    exact = DensityScaledAtmosphere(ATM, 1.1)
+    rho, sound = exact.density_and_speed_of_sound_scalar(20e3)
+    rho0, sound0 = ATM.density_and_speed_of_sound_scalar(20e3)
+    assert rho == pytest.approx(1.1 * rho0, rel=1e-15) and sound == sound0
