@@ -35,6 +35,7 @@ import time
 import numpy as np
 
 from ps_guidance.ros.dds_guard import require_loopback
+from ps_guidance.ros.processes import end_with_parent
 from ps_guidance.ros.parameters import ParameterError, ParameterSpec
 from sim_node.scenarios import SCENARIOS, rk4_step
 
@@ -78,6 +79,7 @@ SIM_PARAMETERS = (
 
 
 def main(args: list[str] | None = None) -> int:
+    end_with_parent()
     require_loopback()
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor

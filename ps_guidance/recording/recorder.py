@@ -20,6 +20,7 @@ import time
 
 from ps_guidance.recording.bag import BagWriter, qos_profile_dict
 from ps_guidance.ros.dds_guard import require_loopback
+from ps_guidance.ros.processes import end_with_parent
 
 #: What a demo run records: topic -> (type, transient_local)
 DEFAULT_TOPICS = {
@@ -51,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="topic and type to record (repeatable); default: the demo's topics")
     parser.add_argument("--max-duration", type=float, default=3600.0, help="stop after this many s (wall)")
     args, ros_args = parser.parse_known_args(argv)
+    end_with_parent()
     require_loopback()
 
     import rclpy

@@ -48,6 +48,7 @@ import time
 from dataclasses import replace
 
 from ps_guidance.ros.dds_guard import require_loopback
+from ps_guidance.ros.processes import end_with_parent
 from ps_guidance.realtime.types import CommandStatus
 from ps_guidance.ros.parameters import ParameterSpec
 
@@ -258,6 +259,7 @@ def build_pseudospectral_engine(case_name: str):
 
 
 def main(args: list[str] | None = None) -> int:
+    end_with_parent()
     require_loopback()
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue

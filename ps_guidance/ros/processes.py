@@ -3,7 +3,10 @@
 Used by the demo runner and the integration tests. Every wait is bounded;
 :meth:`ManagedProcess.stop` escalates SIGINT -> SIGTERM -> SIGKILL on the
 child's own PID (never a process group or name match), so nothing outlives
-the run.
+the run. A child started here also ends when its parent dies without
+stopping it (a runner SIGKILLed by a test's timeout, say): the child's entry
+point calls :func:`end_with_parent`, which asks the kernel for SIGTERM on
+the parent's death (Linux ``PR_SET_PDEATHSIG``).
 """
 from __future__ import annotations
 
@@ -18,6 +21,34 @@ from pathlib import Path
 from typing import Callable
 
 from ps_guidance.ros.dds_guard import loopback_environment, loopback_problems
+
+PARENT_PID_VARIABLE = "PS_GUIDANCE_PARENT_PID"
+_PR_SET_PDEATHSIG = 1
+
+
+def end_with_parent(environ: dict[str, str] | None = None) -> bool:
+    """If started by a :class:`ManagedProcess`, receive SIGTERM when that parent dies.
+
+    Called first thing by every node entry point. The request is made by the
+    child itself (not in a ``preexec_fn``, which is unsafe in a threaded
+    parent). If the parent is already gone by then, exit at once. Returns
+    whether the binding is active (False outside Linux or when not managed).
+    """
+    env = os.environ if environ is None else environ
+    text = env.get(PARENT_PID_VARIABLE)
+    if not text or not sys.platform.startswith("linux"):
+        return False
+    try:
+        parent_pid = int(text)
+    except ValueError:
+        return False
+    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+        return False
+    if os.getppid() != parent_pid:      # the parent died before the request was made
+        raise SystemExit(f"parent {parent_pid} is gone; not starting")
+    return True
 
 
 def private_domain_id(seed: int | None = None) -> int:
@@ -39,6 +70,7 @@ class ManagedProcess:
         self.all_lines: list[str] = []
         self._echo = echo
         self._log = open(log_path, "w") if log_path else None
+        env = {**env, PARENT_PID_VARIABLE: str(os.getpid())}
         self.proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, text=True, bufsize=1)
         self.pid = self.proc.pid
@@ -120,4 +152,4 @@ def ros_args(parameters: dict[str, object]) -> list[str]:
     return out
 
 
-__all__ = ["ManagedProcess", "loopback_environment", "private_domain_id", "python_module_argv", "ros_args"]
+__all__ = ["ManagedProcess", "end_with_parent", "loopback_environment", "private_domain_id", "python_module_argv", "ros_args"]
