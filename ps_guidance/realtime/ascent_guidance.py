@@ -137,9 +137,7 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`);
     ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
-    atmosphere, aerodynamics = smooth_atmosphere(), aero_model(aero)
-    if density_scale != 1.0:
-        atmosphere = DensityScaledAtmosphere(atmosphere, density_scale)
+    atmosphere, aerodynamics = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)

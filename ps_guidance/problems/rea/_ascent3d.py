@@ -40,10 +40,17 @@ V_UNIT = math.sqrt(EARTH_REA.mu / EARTH_REA.radius)   # 7909.8 m/s (Rea eq. 3.29
 
 
 @lru_cache(maxsize=None)
-def smooth_atmosphere():
-    """The CasADi US 1976 B-spline (built once per process, ~40 ms)."""
+def _smooth_us1976():
     from ps_guidance.models import SmoothAtmosphere
     return SmoothAtmosphere()
+
+
+def smooth_atmosphere(density_scale: float = 1.0):
+    """The CasADi US 1976 B-spline (built once per process, ~40 ms), its density times ``density_scale`` (a
+    dispersed truth's air, or the planner's day-of-launch air)."""
+    from ps_guidance.models import DensityScaledAtmosphere
+    base = _smooth_us1976()
+    return base if density_scale == 1.0 else DensityScaledAtmosphere(base, density_scale)
 
 
 @lru_cache(maxsize=None)

@@ -40,7 +40,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, DensityScaledAtmosphere, launch_initial_state, orbital_elements,
+from ps_guidance.models import (STANDARD_GRAVITY, launch_initial_state, orbital_elements,
                                 quaternion_norm_squared, relative_velocity, sensed_acceleration_squared,
                                 terminal_constraint_residuals)
 from ps_guidance.ocp import Free, Phase, Problem
@@ -301,9 +301,7 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
     ``thrust_scale``/``isp_scale``/``density_scale``: the vehicle and air of a dispersed truth model
     (:class:`~ps_guidance.models.truth.Dispersions`; :func:`dispersed_mission`), for its open-loop optimum."""
     mission = dispersed_mission(thrust_scale, isp_scale)
-    atmosphere, aerodynamics = _ascent3d.smooth_atmosphere(), _ascent3d.aero_model(aero)
-    if density_scale != 1.0:
-        atmosphere = DensityScaledAtmosphere(atmosphere, density_scale)
+    atmosphere, aerodynamics = _ascent3d.smooth_atmosphere(density_scale), _ascent3d.aero_model(aero)
     problem = Problem(NAME, sense="maximize", description=DESCRIPTION, objective_units="m_o", objective_scale=0.05)
     floors = (min_thrust_acceleration_g if isinstance(min_thrust_acceleration_g, tuple)
               else (min_thrust_acceleration_g, min_thrust_acceleration_g))
