@@ -4,6 +4,7 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
+        [--air-data on|off|both] [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
 
@@ -82,9 +83,82 @@ def with_clock(case, clock: str):
     return replace(case, engine=replace(case.engine, deadline_clock=clock))
 
 
+def without_air_data(case):
+    """``case`` on a vehicle without air data (guidance plans with the standard air throughout)."""
+    return replace(case, air_data=None, engine=replace(case.engine, estimate_air_density=False))
+
+
 def _fly_report(args):
-    name, seed, clock = args
-    return report_of(fly(with_clock(case_named(name, seed), clock)))
+    name, seed, clock, air = args
+    case = with_clock(case_named(name, seed), clock)
+    result = fly(case if air else without_air_data(case))
+    return report_of(result), result.engine.problem.air_density_scale
+
+
+def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tuple[str, ...]) -> dict:
+    """Fly ``base`` dispersed for every seed (and variant: with / without air data); per-flight JSON lines as
+    they land, then per variant the medians, worst cases and targets met, and with two variants the paired
+    per-seed differences (same seed = same truth, winds and navigation noise)."""
+    aero = "tabular" if "IV" in base else "simplified"
+    flights = [(base, seed, clock, variant == "with air data") for seed in seeds for variant in variants]
+    pool = None
+    if jobs > 1:
+        import multiprocessing
+        pool = multiprocessing.get_context("fork").Pool(jobs)
+    flown = pool.imap(_fly_report, flights) if pool is not None else map(_fly_report, flights)
+    results: dict[str, list] = {v: [] for v in variants}
+    try:
+        for (_, seed, _, air), (report, estimate) in zip(flights, flown):     # printed as each flight lands
+            variant = "with air data" if air else "without"
+            truth = case_named(base, seed).dispersions
+            mark = yardsticks(aero, report, model_of(truth))
+            met = targets(report, mark["basin_optimum"], clock)
+            results[variant].append((seed, report, mark, met, estimate, truth.density_scale))
+            print(json.dumps({"seed": seed, "variant": variant, "truth_density_scale": truth.density_scale,
+                              "estimated_density_scale": estimate, **report.to_json(), "yardsticks": mark,
+                              "targets": met}), flush=True)
+    finally:                                                # the workers end with the sweep, also on errors
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+    for variant, rows in results.items():
+        reports, marks, table = [r[1] for r in rows], [r[2] for r in rows], [r[3] for r in rows]
+        print(f"## {base}, {len(rows)} seeds, {variant} (deadline clock {clock})")
+        for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
+                    "final_mass_fraction", "final_time_s", "max_q_pa", "solve_time_median_s", "solve_time_p99_s",
+                    "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
+                    "deadline_misses"):
+            values = np.array([getattr(r, key) for r in reports])
+            worst = values[np.argmax(np.abs(values))] if key != "final_mass_fraction" else values.min()
+            print(f"{key:24s} median {np.median(values):.6g}  worst {worst:.6g}")
+        for key in ("vs_basin_pct", "vs_best_pct"):
+            values = np.array([m[key] for m in marks])
+            print(f"mass {key:12s} median {np.median(values):+.3f} %  worst {values.min():+.3f} %")
+        errors = np.array([100 * (r[4] / r[5] - 1) for r in rows])
+        if variant == "with air data":
+            print(f"air estimate vs truth    median {np.median(errors):+.2f} %  worst {errors[np.argmax(abs(errors))]:+.2f} %")
+        for key in table[0]:
+            print(f"target {key:30s} met in {sum(t[key] for t in table)} / {len(table)} runs")
+        print(f"runs meeting every target: {sum(all(t.values()) for t in table)} / {len(table)}")
+    if len(variants) == 2:
+        with_air, without = results["with air data"], results["without"]
+        print("## paired: with air data minus without, per seed")
+        print(f"{'seed':>4s} {'density':>8s} {'estimate':>8s} {'mass vs opt. (air / none) %':>28s} "
+              f"{'max q (air / none) kPa':>24s} {'misses':>8s}")
+        gains, q_drops = [], []
+        for a, b in zip(with_air, without):
+            gains.append(a[2]["vs_basin_pct"] - b[2]["vs_basin_pct"])
+            q_drops.append(a[1].max_q_pa - b[1].max_q_pa)
+            print(f"{a[0]:4d} {a[5]:8.4f} {a[4]:8.4f} {a[2]['vs_basin_pct']:+13.3f} / {b[2]['vs_basin_pct']:+.3f} "
+                  f"{a[1].max_q_pa / 1e3:14.2f} / {b[1].max_q_pa / 1e3:.2f} "
+                  f"{a[1].deadline_misses:5d} / {b[1].deadline_misses}")
+        print(f"mass gain from air data: median {np.median(gains):+.3f} points, mean {np.mean(gains):+.3f}, "
+              f"worst {min(gains):+.3f}, best {max(gains):+.3f}")
+        print(f"max q change: median {np.median(q_drops):+.0f} Pa; "
+              f"q <= 1.01 q_max with air data {sum(a[3]['max q <= 1.01 q_max'] for a in with_air)} / {len(with_air)}, "
+              f"without {sum(b[3]['max q <= 1.01 q_max'] for b in without)} / {len(without)}")
+    return results
+
 
 
 def run_cases(names, with_reference=True, clock="wall"):
@@ -203,6 +277,9 @@ def main() -> int:
     parser.add_argument("--clock", choices=("wall", "thread_cpu"), default="wall",
                         help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine)")
     parser.add_argument("--jobs", type=int, default=1, help="dispersed: flights in parallel processes")
+    parser.add_argument("--air-data", choices=("on", "off", "both"), default="on",
+                        help="dispersed: fly with the vehicle's air data (guidance estimates the air), without, or "
+                             "both (each seed twice, paired deltas printed)")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock)
     if args.what == "cases":
@@ -210,44 +287,10 @@ def main() -> int:
     elif args.what == "resolve":
         resolve(tuple(args.points), args.repeat)
     elif args.what == "dispersed":
-        aero = "tabular" if "IV" in args.base else "simplified"
-        reports, marks = [], []
         seeds = list(range(args.seed0, args.seed0 + args.runs))
-        jobs = [(args.base, seed, args.clock) for seed in seeds]
-        pool = None
-        if args.jobs > 1:
-            import multiprocessing
-            pool = multiprocessing.get_context("fork").Pool(args.jobs)
-        flown = pool.imap(_fly_report, jobs) if pool is not None else map(_fly_report, jobs)
-        try:
-            for seed, report in zip(seeds, flown):          # printed as each flight lands (in seed order)
-                reports.append(report)
-                mark = yardsticks(aero, report, model_of(case_named(args.base, seed).dispersions))
-                marks.append(mark)
-                print(json.dumps({"seed": seed, **report.to_json(), "yardsticks": mark,
-                                  "targets": targets(report, mark["basin_optimum"], args.clock)}), flush=True)
-        finally:                                            # the workers end with the sweep, also on errors
-            if pool is not None:
-                pool.terminate()
-                pool.join()
-        for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
-                    "final_mass_fraction", "final_time_s", "max_q_pa", "solve_time_median_s", "solve_time_p99_s",
-                    "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
-                    "deadline_misses"):
-            values = np.array([getattr(r, key) for r in reports])
-            worst = values[np.argmax(np.abs(values))] if key != "final_mass_fraction" else values.min()
-            print(f"{key:24s} median {np.median(values):.6g}  worst {worst:.6g}")
-        for key in ("vs_basin_pct", "vs_best_pct"):
-            values = np.array([m[key] for m in marks])
-            print(f"mass {key:12s} median {np.median(values):+.3f} %  worst {values.min():+.3f} %")
-        if pool is not None:
-            pool.close()
-            pool.join()
-        table = [targets(r, m["basin_optimum"], args.clock) for r, m in zip(reports, marks)]
-        for key in table[0]:
-            print(f"target {key:30s} met in {sum(t[key] for t in table)} / {len(table)} runs")
-        met = [all(t.values()) for t in table]
-        print(f"runs meeting every target: {sum(met)} / {len(met)}")
+        variants = ("with air data", "without") if args.air_data == "both" else \
+            (("with air data",) if args.air_data == "on" else ("without",))
+        dispersed(args.base, seeds, args.clock, args.jobs, variants)
         print(load())
     else:
         for period in args.periods:

@@ -57,11 +57,14 @@ SIM_PARAMETERS = (
     ParameterSpec("thrust_scale", float, 1.0, "rea_single_stage: delivered / commanded thrust", "", 0.5, 1.5),
     ParameterSpec("isp_scale", float, 1.0, "rea_single_stage: delivered / nominal Isp", "", 0.5, 1.5),
     ParameterSpec("density_scale", float, 1.0, "rea_single_stage: true / standard density", "", 0.1, 10.0),
+    ParameterSpec("air_data", bool, False, "rea_single_stage: publish flush air-data readings (dynamic pressure "
+                  "1 %, airspeed 0.5 % noise) as extra_state 'dynamic_pressure[Pa]', 'airspeed[m/s]'"),
     ParameterSpec("min_clock_subscribers", int, 0, "start only when this many subscribers listen to /clock",
                   "", 0, 100),
     ParameterSpec("process_noise", bool, False, "yan_pendulum: Eq. 2.100 process-noise accelerations, drawn "
                   "once per cycle and held"),
-    ParameterSpec("noise_seed", int, 0, "yan_pendulum: seed of the process and measurement noise", "", 0),
+    ParameterSpec("noise_seed", int, 0, "yan_pendulum: seed of the process and measurement noise; "
+                  "rea_single_stage: of the air-data noise", "", 0),
     ParameterSpec("measurement_noise", bool, False, "yan_pendulum: Eq. 2.101 measurement errors added to every "
                   "published state (the truth and the summary stay exact)"),
     ParameterSpec("actuation_delay_s", float, 0.0, "a command takes effect this long after the state it answers "
@@ -104,7 +107,8 @@ def main(args: list[str] | None = None) -> int:
             options = {"t_final_s": self.params["t_final_s"]}
             if self.params["scenario"] == "rea_single_stage":
                 options.update(aero=self.params["truth_aero"], thrust_scale=self.params["thrust_scale"],
-                               isp_scale=self.params["isp_scale"], density_scale=self.params["density_scale"])
+                               isp_scale=self.params["isp_scale"], density_scale=self.params["density_scale"],
+                               air_data=self.params["air_data"], noise_seed=self.params["noise_seed"])
             elif self.params["scenario"] == "yan_pendulum":
                 options.update(process_noise=self.params["process_noise"], noise_seed=self.params["noise_seed"],
                                measurement_noise=self.params["measurement_noise"])

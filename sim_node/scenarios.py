@@ -94,9 +94,11 @@ class ReaSingleStageAscent:
     thrust_scale: float = 1.0
     isp_scale: float = 1.0
     density_scale: float = 1.0
+    air_data: bool = False
+    noise_seed: int = 0
 
     def __post_init__(self):
-        from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, Dispersions, SimplifiedAerodynamics,
+        from ps_guidance.models import (REA_SINGLE_STAGE_GUIDANCE, AirDataSensor, Dispersions, SimplifiedAerodynamics,
                                         TabularAerodynamics, UsStandardAtmosphere1976)
 
         if self.aero not in ("tabular", "simplified"):
@@ -109,10 +111,21 @@ class ReaSingleStageAscent:
         object.__setattr__(self, "_dispersions", Dispersions(thrust_scale=self.thrust_scale,
                                                              isp_scale=self.isp_scale,
                                                              density_scale=self.density_scale))
+        # the flush air-data system (dynamic pressure and airspeed readings with its errors), when fitted
+        object.__setattr__(self, "_air_data", AirDataSensor() if self.air_data else None)
+        object.__setattr__(self, "_air_data_rng", np.random.default_rng(self.noise_seed + 2_000_003))
 
     @property
     def vehicle(self):
         return self._mission.vehicle
+
+    def vehicle_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, dict[str, float]]:
+        """(position, velocity, mass, extra) of the VehicleState message: the truth state, and with ``air_data``
+        the sensor's readings (``dynamic_pressure[Pa]``, ``airspeed[m/s]``; none in thin air). No wind here."""
+        readings = ({} if self._air_data is None else
+                    self._air_data.readings(0.0, x, self.vehicle.planet, self._atmosphere, self._dispersions,
+                                            self._air_data_rng))
+        return x[0:3], x[3:6], float(x[6]), readings
 
     @property
     def burnout_mass_kg(self) -> float:

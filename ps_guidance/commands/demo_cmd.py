@@ -53,6 +53,9 @@ def register(sub) -> None:
     demo.add_argument("--initial-libration", type=float, default=0.0, metavar="DEG",
                       help="yan-magnetic: initial roll = pitch = yaw (default 0: Yan's zero initial conditions)")
     demo.add_argument("--seed", type=int, default=0, help="yan-pendulum: process/measurement-noise seed")
+    demo.add_argument("--density-scale", type=float, default=1.0, metavar="X",
+                      help="launch cases: the truth air's density, times US 1976 (the ours-* vehicles' air data "
+                           "let guidance estimate it in flight)")
     demo.add_argument("--realtime", type=float, metavar="SPEED", default=None,
                       help="run in real time at SPEED x wall clock instead of lockstep")
     demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
@@ -161,7 +164,8 @@ def run_demo(args) -> int:
 
         case = case_named(args.case)
         sim_params.update(scenario="rea_single_stage", truth_aero=case.truth_aero, cycle_s=args.cycle or 0.1,
-                          step_s=min(0.02, args.cycle or 0.1), t_final_s=case.max_time_s, command_timeout_s=60.0)
+                          step_s=min(0.02, args.cycle or 0.1), t_final_s=case.max_time_s, command_timeout_s=60.0,
+                          density_scale=float(args.density_scale), air_data=case.air_data is not None)
         guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
                                stale_after_s=30.0)
         if args.realtime is None:

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ps_guidance.models import AltitudeWindProfile, Dispersions, EARTH_REA
+from ps_guidance.models import AirDataSensor, AltitudeWindProfile, Dispersions, EARTH_REA
 from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig
 from ps_guidance.realtime.ascent_guidance import REA_GUIDANCE, AscentGuidanceConfig
 from ps_guidance.realtime.engine import EngineConfig
@@ -45,6 +45,8 @@ class FlightCase:
     dispersions : truth-model dispersions.
     position_error_m, velocity_error_m_s : initial-state error (truth minus nominal), per axis.
     nav_position_sigma_m, nav_velocity_sigma_m_s, nav_mass_sigma : navigation noise on measured states.
+    air_data : the vehicle's air-data sensor (dynamic pressure and airspeed readings in every measured state,
+        ``MeasuredState.extra``); None: none (Rea's vehicle).
     step_s : RK4 step of the truth integration (commands re-evaluated at every stage).
     max_time_s : hard stop of the simulation.
     """
@@ -62,6 +64,7 @@ class FlightCase:
     nav_position_sigma_m: float = 0.0
     nav_velocity_sigma_m_s: float = 0.0
     nav_mass_sigma: float = 0.0
+    air_data: AirDataSensor | None = None
     seed: int | None = None
     step_s: float = 0.05
     max_time_s: float = 3000.0
@@ -89,11 +92,16 @@ target this configuration meets; docs/realtime.md, session-6 section."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3, soft_deadline_fraction=0.5,
                            feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True,
-                           recovery_switch_fraction=0.4)
+                           estimate_air_density=True, recovery_switch_fraction=0.4)
 """Our engine: 0.2 s latency = budget; past half the budget the first iterate feasible to 1e-5 (scaled) is flown
 (soft deadline; measured on the wall clock at load 3.5-3.8: 1e-6 left 232 TIME_LIMIT fallbacks in a flight, 1e-5
 87), 10 % of the budget is kept for
-building the plan; delivered thrust estimated online for the delay and cutoff predictions."""
+building the plan; delivered thrust estimated online for the delay and cutoff predictions; the air's density
+estimated from the vehicle's air data (:data:`OURS_AIR_DATA`) and flown in the NLP and the predictions."""
+
+OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
+"""The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;
+the dispersed flights add a fixed q calibration bias of up to ±1 %). Rea's vehicle has none (Cases I-IV)."""
 
 OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig()
 """Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
@@ -110,18 +118,18 @@ CASES: dict[str, FlightCase] = {
                          truth_aero="tabular", guidance=REA_GUIDANCE, engine=REA_ENGINE_CLOSED_LOOP, cycle_s=50.0),
     "ours-III": FlightCase("ours-III", "ours: converged re-solves every 1 s, near-term concentration, "
                            "simplified/simplified", truth_aero="simplified", guidance=OURS_GUIDANCE,
-                           engine=OURS_ENGINE, cycle_s=1.0, wall_budget_s=OURS_LATENCY_S),
+                           engine=OURS_ENGINE, cycle_s=1.0, wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
     "ours-IV": FlightCase("ours-IV", "ours: converged re-solves every 1 s, near-term concentration, "
                           "simplified/tabular", truth_aero="tabular", guidance=OURS_GUIDANCE, engine=OURS_ENGINE,
-                          cycle_s=1.0, wall_budget_s=OURS_LATENCY_S),
+                          cycle_s=1.0, wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
     "ours-III-coast": FlightCase("ours-III-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
                                  "Kepler coast to the apogee, simplified/simplified", truth_aero="simplified",
                                  guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
-                                 wall_budget_s=OURS_LATENCY_S),
+                                 wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
     "ours-IV-coast": FlightCase("ours-IV-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
                                 "Kepler coast to the apogee, simplified/tabular", truth_aero="tabular",
                                 guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
-                                wall_budget_s=OURS_LATENCY_S),
+                                wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
 }
 DISPERSED = ("ours-III-dispersed", "ours-IV-dispersed", "ours-III-coast-dispersed", "ours-IV-coast-dispersed")
 
@@ -131,7 +139,9 @@ def draw_dispersions(case: FlightCase, seed: int) -> FlightCase:
 
     thrust ±2 %, Isp ±1 % (uniform); density ±10 % (uniform); wind: east/north profile with a jet of up to
     40 m/s between 8 and 15 km, zero at the ground and above 25 km; initial position 10 m and velocity
-    0.5 m/s per axis (normal); navigation noise 2 m, 0.02 m/s, 0.1 % mass (normal, every measurement)."""
+    0.5 m/s per axis (normal); navigation noise 2 m, 0.02 m/s, 0.1 % mass (normal, every measurement); a case
+    with air data gets a q calibration bias of ±1 % (uniform; drawn last, so the other draws of a seed do not
+    depend on it)."""
     rng = np.random.default_rng(seed)
     peak_east, peak_north = rng.uniform(-40.0, 40.0), rng.uniform(-20.0, 20.0)
     jet = rng.uniform(8e3, 15e3)
@@ -140,10 +150,12 @@ def draw_dispersions(case: FlightCase, seed: int) -> FlightCase:
     wind = AltitudeWindProfile(altitudes, peak_east * shape, peak_north * shape, EARTH_REA.radius)
     dispersions = Dispersions(thrust_scale=1.0 + rng.uniform(-0.02, 0.02), isp_scale=1.0 + rng.uniform(-0.01, 0.01),
                               density_scale=1.0 + rng.uniform(-0.10, 0.10), wind=wind)
+    position_error, velocity_error = tuple(rng.normal(0.0, 10.0, 3)), tuple(rng.normal(0.0, 0.5, 3))
+    air_data = case.air_data and replace(case.air_data, q_bias=rng.uniform(-0.01, 0.01))
     return replace(case, name=f"{case.name}-dispersed", seed=seed, dispersions=dispersions,
                    description=case.description + f"; dispersed (seed {seed})",
-                   position_error_m=tuple(rng.normal(0.0, 10.0, 3)), velocity_error_m_s=tuple(rng.normal(0.0, 0.5, 3)),
-                   nav_position_sigma_m=2.0, nav_velocity_sigma_m_s=0.02, nav_mass_sigma=1e-3)
+                   position_error_m=position_error, velocity_error_m_s=velocity_error,
+                   nav_position_sigma_m=2.0, nav_velocity_sigma_m_s=0.02, nav_mass_sigma=1e-3, air_data=air_data)
 
 
 def case_named(name: str, seed: int | None = None) -> FlightCase:
@@ -157,5 +169,5 @@ def case_named(name: str, seed: int | None = None) -> FlightCase:
     return case if seed is None else draw_dispersions(case, seed)
 
 
-__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
+__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_AIR_DATA", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
            "OURS_GUIDANCE", "case_named", "draw_dispersions"]

@@ -91,13 +91,17 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
     x = np.concatenate([start.position + np.asarray(case.position_error_m),
                         start.velocity + np.asarray(case.velocity_error_m_s), [vehicle.initial_mass]])
     sequence = [0]
+    # the air-data noise has its own stream: with or without a sensor, a seed's navigation noise is the same
+    air_rng = np.random.default_rng(None if case.seed is None else case.seed + 2_000_003)
 
     def measure(t: float, x: np.ndarray) -> MeasuredState:
         sequence[0] += 1
         r = x[:3] + rng.normal(0.0, case.nav_position_sigma_m, 3) if case.nav_position_sigma_m else x[:3]
         v = x[3:6] + rng.normal(0.0, case.nav_velocity_sigma_m_s, 3) if case.nav_velocity_sigma_m_s else x[3:6]
         m = x[6] * (1.0 + rng.normal(0.0, case.nav_mass_sigma)) if case.nav_mass_sigma else x[6]
-        return MeasuredState(time=t, position=r, velocity=v, mass=float(m), sequence=sequence[0])
+        air = ({} if case.air_data is None else
+               case.air_data.readings(t, x, vehicle.planet, atmosphere, dispersions, air_rng))
+        return MeasuredState(time=t, position=r, velocity=v, mass=float(m), sequence=sequence[0], extra=air)
 
     engine = engine or build_engine(case, mission, preflight)
     preflight_snapshot = engine.initialize(measure(0.0, x))

@@ -5,8 +5,9 @@ Importing this package does not import CasADi; only the smooth NLP models (:clas
 sources.
 """
 from .aerodynamics import AeroTable, SimplifiedAerodynamics, SmoothTabularAerodynamics, TabularAerodynamics
-from .airdata import (AerodynamicAngles, AltitudeWindProfile, aerodynamic_angles, body_relative_velocity,
-                      dynamic_pressure, local_east_north_up, mach_number, relative_velocity)
+from .airdata import (AIR_DATA_AIRSPEED, AIR_DATA_DYNAMIC_PRESSURE, AIR_DATA_READINGS, AerodynamicAngles,
+                      AltitudeWindProfile, aerodynamic_angles, body_relative_velocity, dynamic_pressure,
+                      local_east_north_up, mach_number, relative_velocity)
 from .atmosphere import (AtmosphereState, DensityScaledAtmosphere, ExponentialAtmosphere, SmoothAtmosphere,
                          UsStandardAtmosphere1976)
 from .attitude import (body_to_inertial_components, body_x_axis_components, euler_zyx_from_matrix,
@@ -25,12 +26,12 @@ from .orbits import (OrbitalElements, OrbitTarget, orbital_elements, terminal_co
 from .planar_launch import (REA_PLANAR_LAUNCH, PlanarLaunchVehicle, cartesian_dynamics, normal_tangential_dynamics,
                             planar_dynamic_pressure, radial_transverse_dynamics)
 from .propulsion import Engine, thrust_vector
-from .truth import NO_DISPERSIONS, Dispersions, truth_dynamics
+from .truth import NO_DISPERSIONS, AirDataSensor, Dispersions, truth_dynamics
 from .vehicles import (REA_SINGLE_STAGE_GUIDANCE, REA_SINGLE_STAGE_VEHICLE, REA_TARGET_400KM_28DEG, REA_TWO_STAGE,
                        REA_TWO_STAGE_VEHICLE, AscentMission, LaunchVehicle, PathLimits, Stage)
 
 __all__ = [
-    "AeroTable", "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
+    "AIR_DATA_AIRSPEED", "AIR_DATA_DYNAMIC_PRESSURE", "AIR_DATA_READINGS", "AirDataSensor", "AeroTable", "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
     "EARTH_REA", "EARTH_REA_NON_ROTATING", "Engine", "ExponentialAtmosphere", "FlightQuantities",
     "GODDARD_SINGLE_STAGE", "GODDARD_TWO_STAGE", "GoddardRocket", "GoddardStage", "InitialState", "LaunchSite",
     "LaunchVehicle", "NO_DISPERSIONS", "OrbitTarget", "OrbitalElements", "PathLimits", "Planet",

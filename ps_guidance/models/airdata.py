@@ -12,6 +12,14 @@ import numpy as np
 from ._ops import ops_for
 from .attitude import inertial_to_body_components
 
+AIR_DATA_DYNAMIC_PRESSURE = "dynamic_pressure[Pa]"
+"""Name of an air-data reading in ``MeasuredState.extra`` (and ``VehicleState.extra_state_names``): the
+measured dynamic pressure [Pa]. Optional: a state without it, or with it NaN (no reading), is still a state."""
+AIR_DATA_AIRSPEED = "airspeed[m/s]"
+"""The measured true airspeed [m/s] (wind-relative), the air-data reading that goes with the dynamic pressure:
+together they give the density the vehicle flies in, rho = 2 q / V_air^2, free of the wind."""
+AIR_DATA_READINGS = (AIR_DATA_DYNAMIC_PRESSURE, AIR_DATA_AIRSPEED)
+
 
 def relative_velocity(rx, ry, rz, vx, vy, vz, rotation_rate, wind=(0.0, 0.0, 0.0)):
     """Velocity relative to the local air, V_rel = V - Omega x R - W [m/s] (Rea eqs. 6.81-6.86 plus wind).

@@ -358,8 +358,9 @@ class DensityScaledAtmosphere:
     of sound unchanged. Generic: works on CasADi symbols, numpy arrays and floats, like ``base``. The planning
     problems use it to pose the open-loop optimum of a dispersed truth model (flight/reference.py)."""
 
-    def __init__(self, base, scale: float):
-        self.base, self.scale = base, float(scale)
+    def __init__(self, base, scale):
+        # a number, or a CasADi symbol: the guidance NLPs take the air's scale as a runtime parameter
+        self.base, self.scale = base, (float(scale) if isinstance(scale, (int, float)) else scale)
 
     def density(self, altitude):
         return self.base.density(altitude) * self.scale

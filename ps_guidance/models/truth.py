@@ -30,6 +30,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ._ops import MATH
+from .airdata import AIR_DATA_AIRSPEED, AIR_DATA_DYNAMIC_PRESSURE, relative_velocity
 from .constants import STANDARD_GRAVITY
 from .eom import flight_quantities
 
@@ -104,6 +105,37 @@ class _ScaledAero:
     def body_coefficients(self, vbx, vby, vbz, mach, ops=None):
         cx, cy, cz = self.base.body_coefficients(vbx, vby, vbz, mach, ops=ops)
         return cx * self.axial, cy * self.normal, cz * self.normal
+
+
+@dataclass(frozen=True)
+class AirDataSensor:
+    """A flush air-data system on the truth vehicle: dynamic pressure and true airspeed, with errors.
+
+    The readings are the truth's own q = rho |V_rel|^2 / 2 and |V_rel| (dispersed density, co-rotating air,
+    wind), each times (1 + bias + sigma N(0, 1)); ``q_bias`` is fixed for a flight (a calibration error), the
+    noise is drawn per reading. Below ``min_q_pa`` there is no reading (the ports' pressure differences are
+    lost in their noise; above ~45 km for Rea's vehicle), and :meth:`readings` returns an empty dict.
+    Accuracies of 1-2 % in q are what flush air-data systems achieve in the sensible atmosphere.
+    """
+
+    q_sigma: float = 0.01
+    airspeed_sigma: float = 0.005
+    q_bias: float = 0.0
+    min_q_pa: float = 200.0
+
+    def readings(self, t: float, x, planet, atmosphere, dispersions: "Dispersions", rng) -> dict[str, float]:
+        """``{AIR_DATA_DYNAMIC_PRESSURE: q, AIR_DATA_AIRSPEED: V}`` at truth state ``x`` (or {} below the floor)."""
+        rx, ry, rz = (float(c) for c in x[:3])
+        wind = (0.0, 0.0, 0.0) if dispersions.wind is None else dispersions.wind(t, rx, ry, rz)
+        v_rel = relative_velocity(rx, ry, rz, float(x[3]), float(x[4]), float(x[5]), planet.rotation_rate, wind)
+        airspeed_sq = sum(c * c for c in v_rel)
+        altitude = math.sqrt(rx * rx + ry * ry + rz * rz) - planet.radius
+        q = 0.5 * float(atmosphere.density(max(altitude, 0.0))) * dispersions.density_scale * airspeed_sq
+        if q < self.min_q_pa:
+            return {}
+        noise_q, noise_v = (0.0, 0.0) if rng is None else rng.normal(0.0, 1.0, 2)     # rng None: exact readings
+        return {AIR_DATA_DYNAMIC_PRESSURE: q * (1.0 + self.q_bias + self.q_sigma * noise_q),
+                AIR_DATA_AIRSPEED: math.sqrt(airspeed_sq) * (1.0 + self.airspeed_sigma * noise_v)}
 
 
 def truth_dynamics(t, x, u, vehicle, atmosphere, aero_model, dispersions: Dispersions = NO_DISPERSIONS) -> np.ndarray:

@@ -47,6 +47,9 @@ from .types import MeasuredState
 STATES = ("rx", "ry", "rz", "vx", "vy", "vz", "m")
 COMMAND_CONTROLS = ("T", "qx", "qy", "qz", "qw")
 SLACK = "q_slack"
+AIR_DENSITY = "air_density_scale"
+"""Runtime parameter of the guidance NLPs: the air flown in, as a multiple of the planned density (the engine's
+air-data estimate; 1 when the vehicle has no air data)."""
 
 
 @dataclass(frozen=True)
@@ -128,16 +131,17 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                      fixed_start: bool, q_max: float | None, q_relaxation_weight: float = 0.0,
                      fix_roll: bool = False, coast_attitude_weight: float = 0.0,
                      min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None,
-                     density_scale: float = 1.0) -> Phase:
+                     density_scale: float = 1.0, air_parameter: str | None = None) -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
     it per solve); ``min_thrust_acceleration`` [m/s²]: a floor T ≥ a·m (a burn phase cannot hide a coast);
     ``max_thrust_acceleration`` [m/s²]: T ≤ a·m (a glide: the engine trickles, the LGL residual a phase
     without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`);
-    ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere)."""
+    ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere);
+    ``air_parameter``: and times this runtime parameter of ``problem`` (the in-flight air-data estimate)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
-    atmosphere, aerodynamics = smooth_atmosphere(density_scale), aero_model(aero)
+    planned_air, aerodynamics = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)
@@ -160,10 +164,13 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
         phase.add_control(SLACK, units="Pa", lower=0.0, upper=q_max, scale=0.01 * q_max, guess=0.0,
                           description="dynamic-pressure relaxation (exact L1 penalty)")
 
-    def _fq(x, u):
-        return ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+    def _air(p):
+        return planned_air if air_parameter is None else DensityScaledAtmosphere(planned_air, p[air_parameter])
 
-    phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
+    def _fq(x, u, p):
+        return ascent_flight_quantities(x, u, planet=planet, atmosphere=_air(p), aerodynamics=aerodynamics)
+
+    phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=_air(p),
                                                    aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
     phase.add_path_constraint("unit quaternion |q|^2 = 1",
@@ -182,14 +189,14 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     lagrange_terms = []
     if relax:
         phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
-                                  lambda t, x, u, p: _fq(x, u).dynamic_pressure - u.q_slack,
+                                  lambda t, x, u, p: _fq(x, u, p).dynamic_pressure - u.q_slack,
                                   upper=q_max, units="Pa")
         lagrange_terms.append(lambda t, x, u, p: -q_relaxation_weight * u.q_slack / q_max)
     elif q_max is not None:
-        phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u).dynamic_pressure,
+        phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u, p).dynamic_pressure,
                                   upper=q_max, units="Pa")
     phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
-                              lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u)),
+                              lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u, p)),
                               upper=a_max ** 2, units="m^2/s^4")
     if coast_attitude_weight > 0.0:
         def _coast_term(t, x, u, p):
@@ -215,10 +222,11 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
     else:
         layout = (("near", 0.0, config.near_duration),
                   ("far", Free(0.0, config.tf_max, guess=config.near_duration), Free(100.0, config.tf_max, guess=960.0)))
+    problem.add_runtime_parameter(AIR_DENSITY, 1.0, description="flown / planned air density (air-data estimate)")
     for name, t0, tf in layout:
         add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=name != "far",
                          q_max=q_max, q_relaxation_weight=config.q_relaxation_weight, fix_roll=config.fix_roll,
-                         coast_attitude_weight=config.coast_attitude_weight)
+                         coast_attitude_weight=config.coast_attitude_weight, air_parameter=AIR_DENSITY)
     names = [name for name, _, _ in layout]
     if len(names) == 2:
         problem.link("near", "far", continuous=list(STATES))
@@ -307,10 +315,29 @@ class AscentFlightAdapter(GuidanceProblem):
         self.q_max = mission.limits.max_dynamic_pressure
         self.q_limit_fraction = q_limit_fraction
         self._liftoff = launch_initial_state(mission.launch_site, vehicle.planet)
-        self._atmosphere = UsStandardAtmosphere1976()
-        if density_scale != 1.0:             # the planner's day-of-launch air (see add_flight_phase)
-            self._atmosphere = DensityScaledAtmosphere(self._atmosphere, density_scale)
+        self._standard_air = UsStandardAtmosphere1976()
+        self._planned_density_scale = float(density_scale)     # the planner's day-of-launch air (add_flight_phase)
+        self._atmosphere = self._standard_air
+        self.set_air_density_scale(1.0)
         self._aero = aero_model(aero, smooth=False)
+
+    # -- the air ----------------------------------------------------------------------------------------
+    def planned_density(self, state: MeasuredState) -> float:
+        altitude = float(np.linalg.norm(state.position)) - self.mission.vehicle.planet.radius
+        return float(self._standard_air.density(max(altitude, 0.0))) * self._planned_density_scale
+
+    def set_air_density_scale(self, scale: float) -> None:
+        """The estimate goes into the predictions' air here and into the NLP's runtime parameter
+        :data:`AIR_DENSITY` at the next :meth:`configure` (:meth:`apply_air_density`)."""
+        super().set_air_density_scale(scale)
+        total = self._planned_density_scale * self.air_density_scale
+        self._atmosphere = (self._standard_air if total == 1.0 else
+                            DensityScaledAtmosphere(self._standard_air, total))
+
+    def apply_air_density(self, solver: Solver) -> None:
+        """Set the NLP's air parameter (when its phases fly through air) to the current estimate."""
+        if AIR_DENSITY in solver.transcribed.runtime_index:
+            solver.set_parameter(AIR_DENSITY, self.air_density_scale)
 
     def liftoff_controls(self) -> dict[str, float]:
         q = self._liftoff.quaternion
@@ -476,6 +503,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
     def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None, *,
                   first: bool = False) -> dict[str, tuple[float, float]]:
         solver, first_phase = self.solver, self.phase_names[0]
+        self.apply_air_density(solver)
         tf_previous = self.final_time(previous) if previous is not None else 960.0
         times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
         solver.fix_initial_state(first_phase, states)
@@ -503,5 +531,5 @@ class AscentGuidanceProblem(AscentFlightAdapter):
 
 
 __all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
-           "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "AIR_DENSITY", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

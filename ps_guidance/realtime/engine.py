@@ -48,9 +48,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ps_guidance.models.airdata import AIR_DATA_READINGS
 from ps_guidance.solve import SolveStatus
 
-from .estimation import ThrustScaleEstimator
+from .estimation import AirDensityEstimator, ThrustScaleEstimator
 from .horizon import GuidanceProblem
 from .plan import ActivePlan
 from .types import IDENTITY_QUATERNION, Command, CommandStatus, MeasuredState, PlanSnapshot
@@ -97,6 +98,9 @@ class EngineConfig:
         budget and not only the IPOPT call.
     estimate_thrust_scale : estimate delivered/model thrust acceleration online from the measured states
         (:class:`ThrustScaleEstimator`) and use it in the delay and cutoff predictions.
+    estimate_air_density : estimate the air's density against the planned one from the measured states'
+        air-data readings (:class:`AirDensityEstimator`; states without readings change nothing) and fly it in
+        the NLP (its runtime parameter) and in the predictions.
     deadline_clock : what the budget is measured in: ``"wall"`` (flight: the guidance computer's own
         core) or ``"thread_cpu"`` (the re-plan thread's CPU time: emulates that dedicated core on a shared
         bench machine, where other jobs make wall time 2–4× the CPU time; benches say which they used).
@@ -126,6 +130,7 @@ class EngineConfig:
     feasibility_tol: float = 1e-6
     post_solve_reserve_fraction: float = 0.0
     estimate_thrust_scale: bool = False
+    estimate_air_density: bool = False
     deadline_clock: str = "wall"
     recover_after_failure: bool = True
     recovery_switch_fraction: float | None = None
@@ -166,6 +171,7 @@ class GuidanceEngine:
         self.terminal = False
         self._cpu_started = time.process_time()
         self.thrust_estimator = ThrustScaleEstimator()
+        self.air_estimator = AirDensityEstimator()
         self._last_measured: MeasuredState | None = None
         self._recovering = False          # the last re-solve failed: the next one runs on the recovery instance
         if config.deadline_clock not in ("wall", "thread_cpu"):
@@ -224,6 +230,8 @@ class GuidanceEngine:
                 return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
             if self.config.estimate_thrust_scale:
                 self._update_thrust_estimate(state)
+            if self.config.estimate_air_density:
+                self._update_air_estimate(state)
             t_start = state.time + self.config.latency_s
             adapter = self.problem
             if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
@@ -465,6 +473,19 @@ class GuidanceEngine:
                 return
         residual = np.asarray(state.velocity) - x[3:6]
         adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
+
+    def _update_air_estimate(self, state: MeasuredState) -> None:
+        """One air-data reading of ``state`` (if it has one) into :class:`AirDensityEstimator`, and the new
+        density scale into the adapter (NLP parameter and predictions)."""
+        q, airspeed = (state.extra.get(name) for name in AIR_DATA_READINGS)
+        if q is None or airspeed is None:
+            return
+        planned = self.problem.planned_density(state)
+        if planned is None:
+            return
+        scale = self.air_estimator.update(q, airspeed, planned)
+        if scale != self.problem.air_density_scale:
+            self.problem.set_air_density_scale(scale)
 
     def _predict(self, state: MeasuredState, t_target: float) -> MeasuredState:
         """Delay compensation: the state at ``t_target`` under the commands currently flown."""

@@ -1,4 +1,5 @@
-"""Online estimation, inside guidance, of what it cannot know before flight: the delivered thrust.
+"""Online estimation, inside guidance, of what it cannot know before flight: the delivered thrust, and the
+density of the air flown through (from air data, :class:`AirDensityEstimator` below).
 
 The guidance model flies nominal thrust; the vehicle delivers ``s · T_cmd`` with s unknown (±2 % in the
 dispersed flights). Between two measured states the velocity the model predicts under the commands
@@ -13,7 +14,7 @@ is close to the wind axis), and Case IV's model aerodynamics are wrong by up to 
 against simplified guidance), so samples are taken only where the model's dynamic pressure stays below
 ``q_gate_pa`` along the whole interval (5 Pa: at 50 Pa the Case IV drag mismatch still biased the
 estimate by +0.1 %): above ~80 km, i.e. the upper-stage burns whose cutoff the
-estimate serves. Density and wind are not estimated (no air-data measurement; see docs/realtime.md).
+estimate serves.
 """
 from __future__ import annotations
 
@@ -61,4 +62,44 @@ class ThrustScaleEstimator:
         return self.scale
 
 
-__all__ = ["ThrustScaleEstimator"]
+@dataclass
+class AirDensityEstimator:
+    """Truth / planned air density, from air-data readings of dynamic pressure q and true airspeed V_air.
+
+    Each reading gives the density the vehicle is in, rho = 2 q / V_air², and the sample is its ratio to the
+    planner's air at the measured altitude. That is free of the wind (V_air is wind-relative) and of the
+    aerodynamic model (no force is involved; Case IV's 2x drag mismatch cannot leak in, as it would into an
+    accelerometer drag residual). The samples are averaged with exponential forgetting (the truth's density
+    error need not be one constant at every altitude) and the estimate is clipped to ``bounds``.
+
+    forgetting : weight kept by the past per sample (0.95 at one reading per second: about the last 20 s).
+    min_q_pa : readings below this q are not used (their relative error grows as q falls).
+    bounds : plausibility range of the estimate (a bad reading must not move the planner's air far).
+    """
+
+    forgetting: float = 0.95
+    min_q_pa: float = 1000.0
+    bounds: tuple[float, float] = (0.7, 1.3)
+    scale: float = 1.0
+    weight: float = 0.0
+    weighted_sum: float = 0.0
+    samples: int = 0
+
+    def update(self, dynamic_pressure: float, airspeed: float, model_density: float) -> float:
+        """One reading against ``model_density`` (the planner's air at the measured altitude, before this
+        estimate); returns the new scale (unchanged when the reading is unusable)."""
+        if not (math.isfinite(dynamic_pressure) and math.isfinite(airspeed) and math.isfinite(model_density)):
+            return self.scale
+        if dynamic_pressure < self.min_q_pa or airspeed <= 0.0 or model_density <= 0.0:
+            return self.scale
+        sample = 2.0 * dynamic_pressure / (airspeed * airspeed * model_density)
+        if not self.bounds[0] * 0.5 < sample < self.bounds[1] * 2.0:
+            return self.scale                 # an outlier (a blocked port), not air
+        self.weight = self.forgetting * self.weight + 1.0
+        self.weighted_sum = self.forgetting * self.weighted_sum + sample
+        self.samples += 1
+        self.scale = float(np.clip(self.weighted_sum / self.weight, *self.bounds))
+        return self.scale
+
+
+__all__ = ["AirDensityEstimator", "ThrustScaleEstimator"]

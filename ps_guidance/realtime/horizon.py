@@ -103,6 +103,7 @@ class GuidanceProblem:
     horizon: str = "shrinking"              # only "shrinking" (to insertion): GuidanceEngine refuses others; the
                                             # receding fixed horizon is realtime.receding.RecedingHorizonEngine
     thrust_model_scale: float = 1.0         # delivered/nominal thrust the predictions assume (engine estimate)
+    air_density_scale: float = 1.0          # flown/planned air density the NLP and predictions assume (estimate)
 
     # -- solve set-up ---------------------------------------------------------------------------------
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
@@ -181,6 +182,16 @@ class GuidanceProblem:
     def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
         """The guidance model's dynamic pressure [Pa] (0 for problems without an atmosphere)."""
         return 0.0
+
+    def planned_density(self, state: MeasuredState) -> float | None:
+        """The planner's own air density at ``state`` [kg/m³], before any in-flight estimate (None: the problem
+        has no atmosphere, and air data are ignored)."""
+        return None
+
+    def set_air_density_scale(self, scale: float) -> None:
+        """Fly the NLP and the predictions in air ``scale`` times the planned density (the engine's air-data
+        estimate, :class:`~.estimation.AirDensityEstimator`)."""
+        self.air_density_scale = float(scale)
 
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""

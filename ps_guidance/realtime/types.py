@@ -38,6 +38,11 @@ def _frozen_array(values, size: int | None = None) -> np.ndarray:
     return array
 
 
+OPTIONAL_READINGS = ("dynamic_pressure[Pa]", "airspeed[m/s]")
+"""``extra`` names that are optional sensor readings (ps_guidance.models.AIR_DATA_READINGS): NaN there means
+no reading, not a bad state."""
+
+
 @dataclass(frozen=True)
 class MeasuredState:
     """A vehicle state as guidance receives it.
@@ -66,8 +71,10 @@ class MeasuredState:
 
     def invalid_reason(self) -> str | None:
         """Why this state must not be used (None when it is usable)."""
+        # optional sensor readings (air data) may be NaN: "no reading", which their user skips
+        required = [v for k, v in self.extra.items() if k not in OPTIONAL_READINGS]
         numbers = np.concatenate([[self.time, self.mass], self.position, self.velocity,
-                                  self.attitude, self.angular_velocity, list(self.extra.values())])
+                                  self.attitude, self.angular_velocity, required])
         if not np.all(np.isfinite(numbers)):
             return "state contains NaN or Inf"
         if self.mass <= 0.0:

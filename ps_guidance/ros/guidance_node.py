@@ -429,6 +429,9 @@ def main(args: list[str] | None = None) -> int:
                       "rejected_states": sum(self.session.rejected.values()) if hasattr(self, "session") else 0}
             if record is not None:
                 values["replan_wall_time_s"] = f"{record.wall_time_s:.4f}"
+            if getattr(getattr(self.engine, "config", None), "estimate_air_density", False):   # air-data estimate
+                values["air_density_scale"] = f"{self.engine.problem.air_density_scale:.5f}"
+                values["air_data_samples"] = self.engine.air_estimator.samples
             status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
             array.status = [status]
             self.diagnostics_pub.publish(array)

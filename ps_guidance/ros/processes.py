@@ -27,12 +27,15 @@ _PR_SET_PDEATHSIG = 1
 
 
 def end_with_parent(environ: dict[str, str] | None = None) -> bool:
-    """If started by a :class:`ManagedProcess`, receive SIGTERM when that parent dies.
+    """If started (directly or not) by a :class:`ManagedProcess`, receive SIGTERM when the parent dies.
 
     Called first thing by every node entry point. The request is made by the
     child itself (not in a ``preexec_fn``, which is unsafe in a threaded
-    parent). If the parent is already gone by then, exit at once. Returns
-    whether the binding is active (False outside Linux or when not managed).
+    parent) and binds it to its direct parent: for a node started through a
+    launcher (``ps-guidance ros-run``) that is the launcher, whose own death
+    then ends the node. If the managing process is already gone, exit at
+    once. Returns whether the binding is active (False outside Linux or when
+    not managed).
     """
     env = os.environ if environ is None else environ
     text = env.get(PARENT_PID_VARIABLE)
@@ -46,8 +49,18 @@ def end_with_parent(environ: dict[str, str] | None = None) -> bool:
     libc = ctypes.CDLL(None, use_errno=True)
     if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
         return False
-    if os.getppid() != parent_pid:      # the parent died before the request was made
-        raise SystemExit(f"parent {parent_pid} is gone; not starting")
+    if not _alive(parent_pid):          # it died before the request was made
+        raise SystemExit(f"managing process {parent_pid} is gone; not starting")
+    return True
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
     return True
 
 

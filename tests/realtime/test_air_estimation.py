@@ -1,0 +1,111 @@
+"""Air data in flight: the truth's air-data sensor, the density estimator, and the planner flying the estimate.
+
+Math/unit level; the closed-loop figures (dispersed flights with and without air data) are in docs/realtime.md
+("Air data", session 8) and come from bench/bench_realtime.py.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ps_guidance.models import (AIR_DATA_AIRSPEED, AIR_DATA_DYNAMIC_PRESSURE, AIR_DATA_READINGS, EARTH_REA,
+                                REA_SINGLE_STAGE_GUIDANCE, AirDataSensor, AltitudeWindProfile, Dispersions,
+                                UsStandardAtmosphere1976, launch_initial_state)
+from ps_guidance.realtime.estimation import AirDensityEstimator
+from ps_guidance.realtime.types import OPTIONAL_READINGS, MeasuredState
+
+
+def _climbing_state(altitude_m: float, speed_m_s: float) -> np.ndarray:
+    start = launch_initial_state(REA_SINGLE_STAGE_GUIDANCE.launch_site, EARTH_REA)
+    up = start.position / np.linalg.norm(start.position)
+    r = up * (EARTH_REA.radius + altitude_m)
+    return np.concatenate([r, start.velocity + speed_m_s * up, [3e5]])
+
+
+def test_the_sensor_reads_the_truth_air_with_wind_and_density():
+    """Without noise the readings are the truth's q = rho V_rel^2 / 2 (dispersed density, co-rotating air, wind)
+    and |V_rel|; rho = 2 q / V^2 then recovers the truth's density exactly, whatever the wind."""
+    wind = AltitudeWindProfile([0.0, 1e4, 1e6], [30.0, 30.0, 30.0], [-10.0, -10.0, -10.0], EARTH_REA.radius)
+    truth = Dispersions(density_scale=1.07, wind=wind)
+    air = UsStandardAtmosphere1976()
+    x = _climbing_state(9e3, 250.0)
+    sensor = AirDataSensor(q_sigma=0.0, airspeed_sigma=0.0)
+    readings = sensor.readings(0.0, x, EARTH_REA, air, truth, np.random.default_rng(0))
+    omega = EARTH_REA.rotation_rate
+    w = wind(0.0, *x[:3])
+    v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0]) - np.asarray(w)
+    rho = air.density(np.linalg.norm(x[:3]) - EARTH_REA.radius) * 1.07
+    assert readings[AIR_DATA_DYNAMIC_PRESSURE] == pytest.approx(0.5 * rho * v_rel @ v_rel, rel=1e-12)
+    assert readings[AIR_DATA_AIRSPEED] == pytest.approx(np.linalg.norm(v_rel), rel=1e-12)
+    recovered = 2.0 * readings[AIR_DATA_DYNAMIC_PRESSURE] / readings[AIR_DATA_AIRSPEED] ** 2
+    assert recovered == pytest.approx(rho, rel=1e-12)
+    # no reading in thin air (below the sensor's floor)
+    assert sensor.readings(0.0, _climbing_state(80e3, 2000.0), EARTH_REA, air, truth, np.random.default_rng(0)) == {}
+
+
+def test_the_sensor_noise_and_bias_are_what_it_says():
+    sensor = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005, q_bias=0.02)
+    air, truth, x = UsStandardAtmosphere1976(), Dispersions(), _climbing_state(9e3, 250.0)
+    exact = AirDataSensor(q_sigma=0.0, airspeed_sigma=0.0).readings(0.0, x, EARTH_REA, air, truth, None)
+    rng = np.random.default_rng(1)
+    draws = [sensor.readings(0.0, x, EARTH_REA, air, truth, rng) for _ in range(4000)]
+    q = np.array([d[AIR_DATA_DYNAMIC_PRESSURE] for d in draws]) / exact[AIR_DATA_DYNAMIC_PRESSURE] - 1.0
+    v = np.array([d[AIR_DATA_AIRSPEED] for d in draws]) / exact[AIR_DATA_AIRSPEED] - 1.0
+    assert q.mean() == pytest.approx(0.02, abs=0.001) and q.std() == pytest.approx(0.01, rel=0.05)
+    assert v.mean() == pytest.approx(0.0, abs=0.0003) and v.std() == pytest.approx(0.005, rel=0.05)
+
+
+def test_the_estimator_converges_on_the_flown_density_and_ignores_bad_readings():
+    rng = np.random.default_rng(2)
+    estimator = AirDensityEstimator()
+    truth_scale, model_rho = 0.92, 0.4
+    for _ in range(60):
+        airspeed = 300.0 * (1.0 + 0.005 * rng.normal())
+        q = 0.5 * truth_scale * model_rho * 300.0 ** 2 * (1.0 + 0.01 * rng.normal())
+        estimator.update(q, airspeed, model_rho)
+    assert estimator.samples == 60
+    assert estimator.scale == pytest.approx(truth_scale, rel=0.006)
+    before = estimator.scale
+    for q, airspeed, rho in ((math.nan, 300.0, model_rho), (1.8e4, math.inf, model_rho), (500.0, 100.0, 0.1),
+                             (1.8e4, 300.0, 0.0), (1.8e4 * 5.0, 300.0, model_rho), (1.8e4, 0.0, model_rho)):
+        assert estimator.update(q, airspeed, rho) == before      # NaN, below min_q, no air, outlier, zero speed
+    assert estimator.samples == 60
+
+
+def test_a_missing_air_data_reading_does_not_reject_the_state():
+    """NaN in an optional reading is 'no reading' (the estimator skips it); NaN in a state is still rejected."""
+    assert OPTIONAL_READINGS == AIR_DATA_READINGS
+    base = dict(time=10.0, position=np.ones(3) * 6.4e6, velocity=np.zeros(3), mass=3e5)
+    assert MeasuredState(**base, extra={AIR_DATA_DYNAMIC_PRESSURE: math.nan, AIR_DATA_AIRSPEED: 300.0}) \
+        .invalid_reason() is None
+    assert MeasuredState(**base, extra={"cart_position[m]": math.nan}).invalid_reason() is not None
+
+
+def test_the_planner_flies_the_estimated_air_in_its_predictions_and_its_nlp():
+    """``set_air_density_scale`` scales the guidance model's q (predictions, drag loss) but not the planned
+    density the estimator compares against, and reaches the NLP's runtime parameter at the next configure; the
+    NLP's q row at a fixed point scales with that parameter."""
+    import casadi as ca
+    from ps_guidance.realtime.ascent_guidance import AIR_DENSITY, AscentGuidanceProblem
+    from ps_guidance.flight.cases import OURS_GUIDANCE
+    adapter = AscentGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, OURS_GUIDANCE)
+    x = _climbing_state(9e3, 250.0)
+    state = MeasuredState(time=40.0, position=x[:3], velocity=x[3:6], mass=float(x[6]))
+    q_nominal, rho_planned = adapter.dynamic_pressure(40.0, x), adapter.planned_density(state)
+    adapter.set_air_density_scale(0.9)
+    assert adapter.dynamic_pressure(40.0, x) == pytest.approx(0.9 * q_nominal, rel=1e-12)
+    assert adapter.planned_density(state) == rho_planned
+    solver = adapter.solver
+    index = solver.transcribed.runtime_index[AIR_DENSITY]
+    adapter.apply_air_density(solver)
+    assert solver.parameter_values[index] == pytest.approx(0.9)
+    # the NLP's constraints at one point, with the parameter at 1 and at 0.9: the air-dependent rows move
+    tp = solver.transcribed
+    g = ca.Function("g", [tp.nlp["x"], tp.nlp["p"]], [tp.nlp["g"]])
+    w = np.asarray(tp.x0, dtype=float).ravel()
+    p1, p09 = np.array(solver.parameter_values, dtype=float), np.array(solver.parameter_values, dtype=float)
+    p1[index] = 1.0
+    g1, g09 = np.asarray(g(w, p1)).ravel(), np.asarray(g(w, p09)).ravel()
+    assert np.any(np.abs(g1 - g09) > 1e-9 * (1.0 + np.abs(g1)))
