@@ -48,8 +48,8 @@ from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
-from .ascent_guidance import (AIR_DENSITY, QUATERNION, SLACK, STATES, AscentFlightAdapter, add_flight_phase, add_orbit_insertion,
-                              recovery_options)
+from .ascent_guidance import (AIR_DENSITY, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES, AscentFlightAdapter,
+                              add_air_parameters, add_flight_phase, add_orbit_insertion, recovery_options)
 from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
@@ -220,7 +220,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
     problem = Problem(f"rea_ascent_coast_guidance_{mode}", sense="maximize", objective_units="m_o",
                       objective_scale=0.05, description=f"Rea Ch. 8 ascent re-solved in flight ({mode} mode)")
     if mode == "boost":
-        problem.add_runtime_parameter(AIR_DENSITY, 1.0, description="flown / planned air density (air-data estimate)")
+        add_air_parameters(problem)
     guesses = {"near": (0.0, config.near_duration), "burn1": (config.near_duration, 350.0), "burn2": (2000.0, 2010.0)}
     for index, name in enumerate(names):
         t0 = 0.0 if index == 0 else Free(0.0, config.tf_max, guess=guesses[name][0])
@@ -233,6 +233,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
                          q_relaxation_weight=config.q_relaxation_weight if atmospheric else 0.0,
                          fix_roll=config.fix_roll, density_scale=config.density_scale,
                          air_parameter=AIR_DENSITY if atmospheric else None,
+                         q_factor_parameter=NEAR_Q_FACTOR if name == "near" else None,
                          min_thrust_acceleration=(floor if name != "burn2" else
                                                   config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
@@ -569,7 +570,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                   first: bool = False) -> dict[str, tuple[float, float]]:
         self.mode = "boost" if first else self._mode_at(t0, previous)
         solver, cfg = self.solver, self.config
-        self.apply_air_density(solver)
+        self.apply_air(solver)
         reference = previous if previous is not None and not first else self._offline_guess()
         self._bootstrap_pending = bool(first)
         by_name = {name: pg for name, pg in reference.phases.items()} if isinstance(reference, Guess) else \

@@ -50,6 +50,9 @@ SLACK = "q_slack"
 AIR_DENSITY = "air_density_scale"
 """Runtime parameter of the guidance NLPs: the air flown in, as a multiple of the planned density (the engine's
 air-data estimate; 1 when the vehicle has no air data)."""
+NEAR_Q_FACTOR = "near_q_factor"
+"""Runtime parameter: the wind's present effect on q, (V_air / |V − Ω×R|)², applied to the q limit of the near
+phase only (the wind a few km higher is unknown; 1 without air data)."""
 
 
 @dataclass(frozen=True)
@@ -131,7 +134,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                      fixed_start: bool, q_max: float | None, q_relaxation_weight: float = 0.0,
                      fix_roll: bool = False, coast_attitude_weight: float = 0.0,
                      min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None,
-                     density_scale: float = 1.0, air_parameter: str | None = None) -> Phase:
+                     density_scale: float = 1.0, air_parameter: str | None = None,
+                     q_factor_parameter: str | None = None) -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
@@ -139,7 +143,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     ``max_thrust_acceleration`` [m/s²]: T ≤ a·m (a glide: the engine trickles, the LGL residual a phase
     without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`);
     ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere);
-    ``air_parameter``: and times this runtime parameter of ``problem`` (the in-flight air-data estimate)."""
+    ``air_parameter``: and times this runtime parameter of ``problem`` (the in-flight air-data estimate);
+    ``q_factor_parameter``: the q row's q is multiplied by this runtime parameter (the wind's present effect)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     planned_air, aerodynamics = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -170,6 +175,10 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     def _fq(x, u, p):
         return ascent_flight_quantities(x, u, planet=planet, atmosphere=_air(p), aerodynamics=aerodynamics)
 
+    def _q_limited(x, u, p):
+        q = _fq(x, u, p).dynamic_pressure
+        return q if q_factor_parameter is None else q * p[q_factor_parameter]
+
     phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=_air(p),
                                                    aerodynamics=aerodynamics, exhaust_velocity=v_exit))
 
@@ -189,11 +198,11 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     lagrange_terms = []
     if relax:
         phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
-                                  lambda t, x, u, p: _fq(x, u, p).dynamic_pressure - u.q_slack,
+                                  lambda t, x, u, p: _q_limited(x, u, p) - u.q_slack,
                                   upper=q_max, units="Pa")
         lagrange_terms.append(lambda t, x, u, p: -q_relaxation_weight * u.q_slack / q_max)
     elif q_max is not None:
-        phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _fq(x, u, p).dynamic_pressure,
+        phase.add_path_constraint("max dynamic pressure", lambda t, x, u, p: _q_limited(x, u, p),
                                   upper=q_max, units="Pa")
     phase.add_path_constraint("max sensed acceleration |a|^2 <= (4 g0)^2",
                               lambda t, x, u, p: sensed_acceleration_squared(_fq(x, u, p)),
@@ -212,6 +221,12 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     return phase
 
 
+def add_air_parameters(problem: Problem) -> None:
+    """The runtime parameters of the air-data estimates (:data:`AIR_DENSITY`, :data:`NEAR_Q_FACTOR`), at 1."""
+    problem.add_runtime_parameter(AIR_DENSITY, 1.0, description="flown / planned air density (air-data estimate)")
+    problem.add_runtime_parameter(NEAR_Q_FACTOR, 1.0, description="wind's present effect on q (air-data estimate)")
+
+
 def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:
     """The guidance NLP's :class:`~ps_guidance.ocp.Problem` (see the module docstring)."""
     q_max = mission.limits.max_dynamic_pressure * config.q_limit_fraction
@@ -222,11 +237,12 @@ def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidance
     else:
         layout = (("near", 0.0, config.near_duration),
                   ("far", Free(0.0, config.tf_max, guess=config.near_duration), Free(100.0, config.tf_max, guess=960.0)))
-    problem.add_runtime_parameter(AIR_DENSITY, 1.0, description="flown / planned air density (air-data estimate)")
+    add_air_parameters(problem)
     for name, t0, tf in layout:
         add_flight_phase(problem, name, mission, t0=t0, tf=tf, aero=config.aero, fixed_start=name != "far",
                          q_max=q_max, q_relaxation_weight=config.q_relaxation_weight, fix_roll=config.fix_roll,
-                         coast_attitude_weight=config.coast_attitude_weight, air_parameter=AIR_DENSITY)
+                         coast_attitude_weight=config.coast_attitude_weight, air_parameter=AIR_DENSITY,
+                         q_factor_parameter=NEAR_Q_FACTOR if name == "near" else None)
     names = [name for name, _, _ in layout]
     if len(names) == 2:
         problem.link("near", "far", continuous=list(STATES))
@@ -318,26 +334,34 @@ class AscentFlightAdapter(GuidanceProblem):
         self._standard_air = UsStandardAtmosphere1976()
         self._planned_density_scale = float(density_scale)     # the planner's day-of-launch air (add_flight_phase)
         self._atmosphere = self._standard_air
-        self.set_air_density_scale(1.0)
+        self.set_air(1.0)
         self._aero = aero_model(aero, smooth=False)
 
     # -- the air ----------------------------------------------------------------------------------------
-    def planned_density(self, state: MeasuredState) -> float:
-        altitude = float(np.linalg.norm(state.position)) - self.mission.vehicle.planet.radius
-        return float(self._standard_air.density(max(altitude, 0.0))) * self._planned_density_scale
+    def planned_air(self, state: MeasuredState) -> tuple[float, float]:
+        planet = self.mission.vehicle.planet
+        altitude = float(np.linalg.norm(state.position)) - planet.radius
+        r, v, omega = state.position, state.velocity, planet.rotation_rate
+        v_rel = v - np.array([-omega * r[1], omega * r[0], 0.0])
+        return (float(self._standard_air.density(max(altitude, 0.0))) * self._planned_density_scale,
+                float(np.linalg.norm(v_rel)))
 
-    def set_air_density_scale(self, scale: float) -> None:
-        """The estimate goes into the predictions' air here and into the NLP's runtime parameter
-        :data:`AIR_DENSITY` at the next :meth:`configure` (:meth:`apply_air_density`)."""
-        super().set_air_density_scale(scale)
+    def set_air(self, density_scale: float, q_factor: float = 1.0) -> None:
+        """The estimates go into the predictions' air here (the wind factor into :meth:`dynamic_pressure`, which
+        the near-term fallback uses) and into the NLP's runtime parameters at the next :meth:`configure`
+        (:meth:`apply_air`)."""
+        super().set_air(density_scale, q_factor)
         total = self._planned_density_scale * self.air_density_scale
         self._atmosphere = (self._standard_air if total == 1.0 else
                             DensityScaledAtmosphere(self._standard_air, total))
 
-    def apply_air_density(self, solver: Solver) -> None:
-        """Set the NLP's air parameter (when its phases fly through air) to the current estimate."""
-        if AIR_DENSITY in solver.transcribed.runtime_index:
+    def apply_air(self, solver: Solver) -> None:
+        """Set the NLP's air parameters (when its phases fly through air) to the current estimates."""
+        index = solver.transcribed.runtime_index
+        if AIR_DENSITY in index:
             solver.set_parameter(AIR_DENSITY, self.air_density_scale)
+        if NEAR_Q_FACTOR in index:
+            solver.set_parameter(NEAR_Q_FACTOR, self.air_q_factor)
 
     def liftoff_controls(self) -> dict[str, float]:
         q = self._liftoff.quaternion
@@ -400,12 +424,13 @@ class AscentFlightAdapter(GuidanceProblem):
         return thrust * self.thrust_direction(quaternion) / x[6]
 
     def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
-        """q of the guidance model (exact US 1976, co-rotating atmosphere, no wind) [Pa]."""
+        """q of the guidance model (exact US 1976 in the estimated air, co-rotating atmosphere, no wind) [Pa],
+        times the wind's present effect (:attr:`air_q_factor`): the fallback uses it for the next seconds."""
         planet = self.mission.vehicle.planet
         omega = planet.rotation_rate
         v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0])
         altitude = float(np.linalg.norm(x[:3])) - planet.radius
-        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel)
+        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel) * self.air_q_factor
 
     def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
         """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from
@@ -503,7 +528,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
     def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None, *,
                   first: bool = False) -> dict[str, tuple[float, float]]:
         solver, first_phase = self.solver, self.phase_names[0]
-        self.apply_air_density(solver)
+        self.apply_air(solver)
         tf_previous = self.final_time(previous) if previous is not None else 960.0
         times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
         solver.fix_initial_state(first_phase, states)
@@ -531,5 +556,5 @@ class AscentGuidanceProblem(AscentFlightAdapter):
 
 
 __all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
-           "AIR_DENSITY", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "AIR_DENSITY", "NEAR_Q_FACTOR", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

@@ -98,9 +98,10 @@ class EngineConfig:
         budget and not only the IPOPT call.
     estimate_thrust_scale : estimate delivered/model thrust acceleration online from the measured states
         (:class:`ThrustScaleEstimator`) and use it in the delay and cutoff predictions.
-    estimate_air_density : estimate the air's density against the planned one from the measured states'
-        air-data readings (:class:`AirDensityEstimator`; states without readings change nothing) and fly it in
-        the NLP (its runtime parameter) and in the predictions.
+    estimate_air_density : estimate the air's density against the planned one, and the wind's present effect
+        on q, from the measured states' air-data readings (:class:`AirDensityEstimator`; states without
+        readings keep the density estimate and reset the wind factor) and fly them in the NLP (runtime
+        parameters) and the predictions.
     deadline_clock : what the budget is measured in: ``"wall"`` (flight: the guidance computer's own
         core) or ``"thread_cpu"`` (the re-plan thread's CPU time: emulates that dedicated core on a shared
         bench machine, where other jobs make wall time 2–4× the CPU time; benches say which they used).
@@ -475,17 +476,16 @@ class GuidanceEngine:
         adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
 
     def _update_air_estimate(self, state: MeasuredState) -> None:
-        """One air-data reading of ``state`` (if it has one) into :class:`AirDensityEstimator`, and the new
-        density scale into the adapter (NLP parameter and predictions)."""
-        q, airspeed = (state.extra.get(name) for name in AIR_DATA_READINGS)
-        if q is None or airspeed is None:
-            return
-        planned = self.problem.planned_density(state)
+        """The air-data reading of ``state`` (none: NaN) into :class:`AirDensityEstimator`, and its density
+        scale and wind factor into the adapter (NLP parameters and predictions)."""
+        planned = self.problem.planned_air(state)
         if planned is None:
             return
-        scale = self.air_estimator.update(q, airspeed, planned)
-        if scale != self.problem.air_density_scale:
-            self.problem.set_air_density_scale(scale)
+        q, airspeed = (state.extra.get(name, math.nan) for name in AIR_DATA_READINGS)
+        estimator = self.air_estimator
+        estimator.update(q, airspeed, *planned)
+        if (estimator.scale, estimator.q_factor) != (self.problem.air_density_scale, self.problem.air_q_factor):
+            self.problem.set_air(estimator.scale, estimator.q_factor)
 
     def _predict(self, state: MeasuredState, t_target: float) -> MeasuredState:
         """Delay compensation: the state at ``t_target`` under the commands currently flown."""

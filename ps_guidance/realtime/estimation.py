@@ -64,41 +64,57 @@ class ThrustScaleEstimator:
 
 @dataclass
 class AirDensityEstimator:
-    """Truth / planned air density, from air-data readings of dynamic pressure q and true airspeed V_air.
+    """The air flown through, from air-data readings of dynamic pressure q and true airspeed V_air: its density
+    against the planned one, and the wind's present effect on q.
 
-    Each reading gives the density the vehicle is in, rho = 2 q / V_air², and the sample is its ratio to the
-    planner's air at the measured altitude. That is free of the wind (V_air is wind-relative) and of the
-    aerodynamic model (no force is involved; Case IV's 2x drag mismatch cannot leak in, as it would into an
-    accelerometer drag residual). The samples are averaged with exponential forgetting (the truth's density
-    error need not be one constant at every altitude) and the estimate is clipped to ``bounds``.
+    * **Density.** Each reading gives the density the vehicle is in, rho = 2 q / V_air², and the sample is its
+      ratio to the planner's air at the measured altitude. That is free of the wind (V_air is wind-relative)
+      and of the aerodynamic model (no force is involved; Case IV's 2x drag mismatch cannot leak in, as it
+      would into an accelerometer drag residual). Averaged with exponential forgetting ``forgetting`` (the
+      truth's density error need not be one constant at every altitude), clipped to ``bounds``.
+    * **Wind factor** (q_factor). The planner has no wind, so its q is ½ rho |V − Ω×R|²; the air data say the
+      airspeed is V_air. (V_air / |V − Ω×R|)² is what the wind does to q now; it changes within seconds
+      through a jet, so it is averaged with the faster ``wind_forgetting`` and only trusted for the near term
+      (the guidance NLP applies it to the q limit of its near phase). No usable reading: 1.
 
-    forgetting : weight kept by the past per sample (0.95 at one reading per second: about the last 20 s).
+    forgetting : weight kept by the past per density sample (0.95 at one reading per second: ~20 s).
+    wind_forgetting : the same for the wind factor (0.5: the last 2–3 readings).
     min_q_pa : readings below this q are not used (their relative error grows as q falls).
-    bounds : plausibility range of the estimate (a bad reading must not move the planner's air far).
+    bounds, wind_bounds : plausibility ranges (a bad reading must not move the planner's air far).
     """
 
     forgetting: float = 0.95
+    wind_forgetting: float = 0.5
     min_q_pa: float = 1000.0
     bounds: tuple[float, float] = (0.7, 1.3)
+    wind_bounds: tuple[float, float] = (0.6, 1.6)
     scale: float = 1.0
+    q_factor: float = 1.0
     weight: float = 0.0
     weighted_sum: float = 0.0
+    wind_weight: float = 0.0
+    wind_sum: float = 0.0
     samples: int = 0
 
-    def update(self, dynamic_pressure: float, airspeed: float, model_density: float) -> float:
+    def update(self, dynamic_pressure: float, airspeed: float, model_density: float,
+               model_airspeed: float | None = None) -> float:
         """One reading against ``model_density`` (the planner's air at the measured altitude, before this
-        estimate); returns the new scale (unchanged when the reading is unusable)."""
-        if not (math.isfinite(dynamic_pressure) and math.isfinite(airspeed) and math.isfinite(model_density)):
+        estimate) and ``model_airspeed`` (the planner's wind-free |V − Ω×R|; None: no wind factor); returns the
+        new density scale (unchanged when the reading is unusable; the wind factor then returns to 1)."""
+        usable = (math.isfinite(dynamic_pressure) and math.isfinite(airspeed) and math.isfinite(model_density)
+                  and dynamic_pressure >= self.min_q_pa and airspeed > 0.0 and model_density > 0.0)
+        sample = 2.0 * dynamic_pressure / (airspeed * airspeed * model_density) if usable else math.nan
+        if not (usable and self.bounds[0] * 0.5 < sample < self.bounds[1] * 2.0):   # else an outlier, not air
+            self.q_factor, self.wind_weight, self.wind_sum = 1.0, 0.0, 0.0
             return self.scale
-        if dynamic_pressure < self.min_q_pa or airspeed <= 0.0 or model_density <= 0.0:
-            return self.scale
-        sample = 2.0 * dynamic_pressure / (airspeed * airspeed * model_density)
-        if not self.bounds[0] * 0.5 < sample < self.bounds[1] * 2.0:
-            return self.scale                 # an outlier (a blocked port), not air
         self.weight = self.forgetting * self.weight + 1.0
         self.weighted_sum = self.forgetting * self.weighted_sum + sample
         self.samples += 1
         self.scale = float(np.clip(self.weighted_sum / self.weight, *self.bounds))
+        if model_airspeed is not None and math.isfinite(model_airspeed) and model_airspeed > 0.0:
+            self.wind_weight = self.wind_forgetting * self.wind_weight + 1.0
+            self.wind_sum = self.wind_forgetting * self.wind_sum + (airspeed / model_airspeed) ** 2
+            self.q_factor = float(np.clip(self.wind_sum / self.wind_weight, *self.wind_bounds))
         return self.scale
 
 

@@ -104,6 +104,7 @@ class GuidanceProblem:
                                             # receding fixed horizon is realtime.receding.RecedingHorizonEngine
     thrust_model_scale: float = 1.0         # delivered/nominal thrust the predictions assume (engine estimate)
     air_density_scale: float = 1.0          # flown/planned air density the NLP and predictions assume (estimate)
+    air_q_factor: float = 1.0               # the wind's present effect on q (near-term q limit; estimate)
 
     # -- solve set-up ---------------------------------------------------------------------------------
     def states_from_measurement(self, state: MeasuredState) -> dict[str, float]:
@@ -183,15 +184,16 @@ class GuidanceProblem:
         """The guidance model's dynamic pressure [Pa] (0 for problems without an atmosphere)."""
         return 0.0
 
-    def planned_density(self, state: MeasuredState) -> float | None:
-        """The planner's own air density at ``state`` [kg/m³], before any in-flight estimate (None: the problem
-        has no atmosphere, and air data are ignored)."""
+    def planned_air(self, state: MeasuredState) -> tuple[float, float] | None:
+        """The planner's own air at ``state``, before any in-flight estimate: (density [kg/m³], wind-free
+        airspeed [m/s]); None: the problem has no atmosphere, and air data are ignored."""
         return None
 
-    def set_air_density_scale(self, scale: float) -> None:
-        """Fly the NLP and the predictions in air ``scale`` times the planned density (the engine's air-data
-        estimate, :class:`~.estimation.AirDensityEstimator`)."""
-        self.air_density_scale = float(scale)
+    def set_air(self, density_scale: float, q_factor: float = 1.0) -> None:
+        """Fly the NLP and the predictions in air ``density_scale`` times the planned density, and the near-term
+        q limit with q times ``q_factor`` (the wind's present effect); the engine's air-data estimates
+        (:class:`~.estimation.AirDensityEstimator`)."""
+        self.air_density_scale, self.air_q_factor = float(density_scale), float(q_factor)
 
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""

@@ -431,6 +431,7 @@ def main(args: list[str] | None = None) -> int:
                 values["replan_wall_time_s"] = f"{record.wall_time_s:.4f}"
             if getattr(getattr(self.engine, "config", None), "estimate_air_density", False):   # air-data estimate
                 values["air_density_scale"] = f"{self.engine.problem.air_density_scale:.5f}"
+                values["air_q_factor"] = f"{self.engine.problem.air_q_factor:.5f}"
                 values["air_data_samples"] = self.engine.air_estimator.samples
             status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
             array.status = [status]

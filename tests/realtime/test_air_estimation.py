@@ -74,6 +74,20 @@ def test_the_estimator_converges_on_the_flown_density_and_ignores_bad_readings()
     assert estimator.samples == 60
 
 
+def test_the_wind_factor_follows_the_airspeed_and_resets_without_readings():
+    """(V_air / |V - Omega x R|)^2: a 5 % higher airspeed than the wind-free model's is 10.25 % more q; it is
+    tracked within a few readings (a jet passes in seconds) and returns to 1 when the readings stop."""
+    estimator = AirDensityEstimator()
+    model_rho, model_speed = 0.4, 300.0
+    for airspeed in [300.0] * 5 + [315.0] * 6:
+        q = 0.5 * model_rho * airspeed ** 2
+        estimator.update(q, airspeed, model_rho, model_speed)
+    assert estimator.q_factor == pytest.approx(1.05 ** 2, rel=0.02)
+    assert estimator.scale == pytest.approx(1.0, rel=1e-12)        # the density is not the wind
+    estimator.update(math.nan, math.nan, model_rho, model_speed)
+    assert estimator.q_factor == 1.0 and estimator.scale == pytest.approx(1.0)
+
+
 def test_a_missing_air_data_reading_does_not_reject_the_state():
     """NaN in an optional reading is 'no reading' (the estimator skips it); NaN in a state is still rejected."""
     assert OPTIONAL_READINGS == AIR_DATA_READINGS
@@ -84,28 +98,35 @@ def test_a_missing_air_data_reading_does_not_reject_the_state():
 
 
 def test_the_planner_flies_the_estimated_air_in_its_predictions_and_its_nlp():
-    """``set_air_density_scale`` scales the guidance model's q (predictions, drag loss) but not the planned
-    density the estimator compares against, and reaches the NLP's runtime parameter at the next configure; the
-    NLP's q row at a fixed point scales with that parameter."""
+    """``set_air`` scales the guidance model's q (predictions, drag loss, fallback) but not the planned air the
+    estimator compares against, and reaches the NLP's runtime parameters at the next configure; the NLP's
+    constraints at a fixed point move with each parameter."""
     import casadi as ca
-    from ps_guidance.realtime.ascent_guidance import AIR_DENSITY, AscentGuidanceProblem
+    from ps_guidance.realtime.ascent_guidance import AIR_DENSITY, NEAR_Q_FACTOR, AscentGuidanceProblem
     from ps_guidance.flight.cases import OURS_GUIDANCE
     adapter = AscentGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, OURS_GUIDANCE)
     x = _climbing_state(9e3, 250.0)
     state = MeasuredState(time=40.0, position=x[:3], velocity=x[3:6], mass=float(x[6]))
-    q_nominal, rho_planned = adapter.dynamic_pressure(40.0, x), adapter.planned_density(state)
-    adapter.set_air_density_scale(0.9)
-    assert adapter.dynamic_pressure(40.0, x) == pytest.approx(0.9 * q_nominal, rel=1e-12)
-    assert adapter.planned_density(state) == rho_planned
+    q_nominal, planned = adapter.dynamic_pressure(40.0, x), adapter.planned_air(state)
+    assert 0.5 * planned[0] * planned[1] ** 2 == pytest.approx(q_nominal, rel=1e-12)
+    adapter.set_air(0.9, 1.1)
+    assert adapter.dynamic_pressure(40.0, x) == pytest.approx(0.9 * 1.1 * q_nominal, rel=1e-12)
+    assert adapter.planned_air(state) == planned
     solver = adapter.solver
     index = solver.transcribed.runtime_index[AIR_DENSITY]
-    adapter.apply_air_density(solver)
+    adapter.apply_air(solver)
     assert solver.parameter_values[index] == pytest.approx(0.9)
+    assert solver.parameter_values[solver.transcribed.runtime_index[NEAR_Q_FACTOR]] == pytest.approx(1.1)
     # the NLP's constraints at one point, with the parameter at 1 and at 0.9: the air-dependent rows move
     tp = solver.transcribed
     g = ca.Function("g", [tp.nlp["x"], tp.nlp["p"]], [tp.nlp["g"]])
     w = np.asarray(tp.x0, dtype=float).ravel()
-    p1, p09 = np.array(solver.parameter_values, dtype=float), np.array(solver.parameter_values, dtype=float)
-    p1[index] = 1.0
-    g1, g09 = np.asarray(g(w, p1)).ravel(), np.asarray(g(w, p09)).ravel()
-    assert np.any(np.abs(g1 - g09) > 1e-9 * (1.0 + np.abs(g1)))
+    nominal = np.ones_like(np.asarray(solver.parameter_values, dtype=float))
+    nominal[:] = solver.parameter_values
+    nominal[index] = nominal[solver.transcribed.runtime_index[NEAR_Q_FACTOR]] = 1.0
+    g1 = np.asarray(g(w, nominal)).ravel()
+    for name, value in ((AIR_DENSITY, 0.9), (NEAR_Q_FACTOR, 1.1)):
+        moved = nominal.copy()
+        moved[solver.transcribed.runtime_index[name]] = value
+        changed = np.abs(np.asarray(g(w, moved)).ravel() - g1) > 1e-9 * (1.0 + np.abs(g1))
+        assert 0 < changed.sum() < changed.size / 2, name     # some rows move, most (defects of R, m, ...) not
