@@ -25,6 +25,24 @@ import numpy as np
 
 
 @dataclass
+class ForgettingMean:
+    """A weighted mean with exponential forgetting: each sample enters with its weight, and the weight of
+    everything before it is multiplied by ``forgetting`` (0.9: about the last 10 samples count)."""
+
+    forgetting: float
+    weight: float = 0.0
+    weighted_sum: float = 0.0
+
+    def add(self, value: float, weight: float = 1.0) -> float:
+        self.weight = self.forgetting * self.weight + weight
+        self.weighted_sum = self.forgetting * self.weighted_sum + weight * value
+        return self.weighted_sum / self.weight
+
+    def reset(self) -> None:
+        self.weight = self.weighted_sum = 0.0
+
+
+@dataclass
 class ThrustScaleEstimator:
     """Delivered / model thrust, from pairs of measured states (see the module docstring).
 
@@ -44,9 +62,10 @@ class ThrustScaleEstimator:
     bounds: tuple[float, float] = (0.8, 1.2)
     step_s: float = 0.25
     scale: float = 1.0
-    weight: float = 0.0
-    weighted_sum: float = 0.0
     samples: int = 0
+
+    def __post_init__(self):
+        self._mean = ForgettingMean(self.forgetting)
 
     def update(self, residual: np.ndarray, thrust_dv: np.ndarray, model_scale: float) -> float:
         """One sample: ``residual`` = measured − predicted velocity at the end of the interval, with the
@@ -55,10 +74,8 @@ class ThrustScaleEstimator:
         if power < self.min_thrust_dv ** 2 or not np.all(np.isfinite(residual)):
             return self.scale
         sample = model_scale + float(thrust_dv @ residual) / power
-        self.weight = self.forgetting * self.weight + power
-        self.weighted_sum = self.forgetting * self.weighted_sum + power * sample
         self.samples += 1
-        self.scale = float(np.clip(self.weighted_sum / self.weight, *self.bounds))
+        self.scale = float(np.clip(self._mean.add(sample, power), *self.bounds))
         return self.scale
 
 
@@ -90,11 +107,10 @@ class AirDensityEstimator:
     wind_bounds: tuple[float, float] = (0.6, 1.6)
     scale: float = 1.0
     q_factor: float = 1.0
-    weight: float = 0.0
-    weighted_sum: float = 0.0
-    wind_weight: float = 0.0
-    wind_sum: float = 0.0
     samples: int = 0
+
+    def __post_init__(self):
+        self._density, self._wind = ForgettingMean(self.forgetting), ForgettingMean(self.wind_forgetting)
 
     def update(self, dynamic_pressure: float, airspeed: float, model_density: float,
                model_airspeed: float | None = None) -> float:
@@ -105,17 +121,14 @@ class AirDensityEstimator:
                   and dynamic_pressure >= self.min_q_pa and airspeed > 0.0 and model_density > 0.0)
         sample = 2.0 * dynamic_pressure / (airspeed * airspeed * model_density) if usable else math.nan
         if not (usable and self.bounds[0] * 0.5 < sample < self.bounds[1] * 2.0):   # else an outlier, not air
-            self.q_factor, self.wind_weight, self.wind_sum = 1.0, 0.0, 0.0
+            self.q_factor = 1.0
+            self._wind.reset()
             return self.scale
-        self.weight = self.forgetting * self.weight + 1.0
-        self.weighted_sum = self.forgetting * self.weighted_sum + sample
         self.samples += 1
-        self.scale = float(np.clip(self.weighted_sum / self.weight, *self.bounds))
+        self.scale = float(np.clip(self._density.add(sample), *self.bounds))
         if model_airspeed is not None and math.isfinite(model_airspeed) and model_airspeed > 0.0:
-            self.wind_weight = self.wind_forgetting * self.wind_weight + 1.0
-            self.wind_sum = self.wind_forgetting * self.wind_sum + (airspeed / model_airspeed) ** 2
-            self.q_factor = float(np.clip(self.wind_sum / self.wind_weight, *self.wind_bounds))
+            self.q_factor = float(np.clip(self._wind.add((airspeed / model_airspeed) ** 2), *self.wind_bounds))
         return self.scale
 
 
-__all__ = ["AirDensityEstimator", "ThrustScaleEstimator"]
+__all__ = ["AirDensityEstimator", "ForgettingMean", "ThrustScaleEstimator"]
