@@ -91,8 +91,9 @@ def fly(case: FlightCase, *, mission=REA_SINGLE_STAGE_GUIDANCE, engine: Guidance
     x = np.concatenate([start.position + np.asarray(case.position_error_m),
                         start.velocity + np.asarray(case.velocity_error_m_s), [vehicle.initial_mass]])
     sequence = [0]
-    # the air-data noise has its own stream: with or without a sensor, a seed's navigation noise is the same
-    air_rng = np.random.default_rng(None if case.seed is None else case.seed + 2_000_003)
+    # the air-data noise has its own stream: with or without a sensor, a seed's navigation noise is the same;
+    # seeded for the nominal cases too (their flights must be repeatable: the readings are noisy there as well)
+    air_rng = np.random.default_rng((0 if case.seed is None else case.seed) + 2_000_003)
 
     def measure(t: float, x: np.ndarray) -> MeasuredState:
         sequence[0] += 1
