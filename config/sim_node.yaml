@@ -30,11 +30,13 @@ sim_node:
     isp_scale: 1.0
     # rea_single_stage: true / standard density
     density_scale: 1.0
+    # rea_single_stage: publish flush air-data readings (dynamic pressure 1 %, airspeed 0.5 % noise) as extra_state 'dynamic_pressure[Pa]', 'airspeed[m/s]'
+    air_data: false
     # start only when this many subscribers listen to /clock
     min_clock_subscribers: 0
     # yan_pendulum: Eq. 2.100 process-noise accelerations, drawn once per cycle and held
     process_noise: false
-    # yan_pendulum: seed of the process and measurement noise
+    # yan_pendulum: seed of the process and measurement noise; rea_single_stage: of the air-data noise
     noise_seed: 0
     # yan_pendulum: Eq. 2.101 measurement errors added to every published state (the truth and the summary stay exact)
     measurement_noise: false

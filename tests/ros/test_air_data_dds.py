@@ -8,13 +8,9 @@ must still meet issue 5's orbit and q targets.
 """
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-
 import pytest
 
-from tests.ros.helpers import node_env
+from tests.ros.helpers import demo_summary
 
 TRUTH_DENSITY_SCALE = 0.92
 
@@ -22,11 +18,9 @@ TRUTH_DENSITY_SCALE = 0.92
 @pytest.fixture(scope="module")
 def thin_air_run(tmp_path_factory):
     bag = tmp_path_factory.mktemp("air") / "ours-IV-thin-air"
-    out = subprocess.run([sys.executable, "-m", "ps_guidance.cli", "demo", "--case", "ours-IV", "--json",
-                          "--density-scale", str(TRUTH_DENSITY_SCALE), "--bag", str(bag)],
-                         env=node_env(), capture_output=True, text=True, timeout=1800)
-    assert out.returncode == 0, out.stderr[-4000:]
-    return bag, json.loads(out.stdout.strip().splitlines()[-1])
+    # the default demo takes ~85 s here; the bounds leave room for a loaded machine
+    return bag, demo_summary("ours-IV", bag, "--density-scale", str(TRUTH_DENSITY_SCALE), timeout_s=900.0,
+                             wall_timeout_s=1200.0)
 
 
 def test_thin_air_flight_reaches_orbit_within_q(thin_air_run):
