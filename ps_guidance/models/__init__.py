@@ -31,7 +31,8 @@ from .vehicles import (REA_SINGLE_STAGE_GUIDANCE, REA_SINGLE_STAGE_VEHICLE, REA_
                        REA_TWO_STAGE_VEHICLE, AscentMission, LaunchVehicle, PathLimits, Stage)
 
 __all__ = [
-    "AIR_DATA_AIRSPEED", "AIR_DATA_DYNAMIC_PRESSURE", "AIR_DATA_READINGS", "AirDataSensor", "AeroTable", "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
+    "AIR_DATA_AIRSPEED", "AIR_DATA_DYNAMIC_PRESSURE", "AIR_DATA_READINGS", "AirDataSensor", "AeroTable",
+    "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
     "EARTH_REA", "EARTH_REA_NON_ROTATING", "Engine", "ExponentialAtmosphere", "FlightQuantities",
     "GODDARD_SINGLE_STAGE", "GODDARD_TWO_STAGE", "GoddardRocket", "GoddardStage", "InitialState", "LaunchSite",
     "LaunchVehicle", "NO_DISPERSIONS", "OrbitTarget", "OrbitalElements", "PathLimits", "Planet",

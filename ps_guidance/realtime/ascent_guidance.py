@@ -338,13 +338,15 @@ class AscentFlightAdapter(GuidanceProblem):
         self._aero = aero_model(aero, smooth=False)
 
     # -- the air ----------------------------------------------------------------------------------------
+    def _wind_free_air_velocity(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """V − Ω×R: the velocity against the co-rotating atmosphere the guidance model flies in (no wind)."""
+        omega = self.mission.vehicle.planet.rotation_rate
+        return v - np.array([-omega * r[1], omega * r[0], 0.0])
+
     def planned_air(self, state: MeasuredState) -> tuple[float, float]:
-        planet = self.mission.vehicle.planet
-        altitude = float(np.linalg.norm(state.position)) - planet.radius
-        r, v, omega = state.position, state.velocity, planet.rotation_rate
-        v_rel = v - np.array([-omega * r[1], omega * r[0], 0.0])
+        altitude = float(np.linalg.norm(state.position)) - self.mission.vehicle.planet.radius
         return (float(self._standard_air.density(max(altitude, 0.0))) * self._planned_density_scale,
-                float(np.linalg.norm(v_rel)))
+                float(np.linalg.norm(self._wind_free_air_velocity(state.position, state.velocity))))
 
     def set_air(self, density_scale: float, q_factor: float = 1.0) -> None:
         """The estimates go into the predictions' air here (the wind factor into :meth:`dynamic_pressure`, which
@@ -426,10 +428,8 @@ class AscentFlightAdapter(GuidanceProblem):
     def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
         """q of the guidance model (exact US 1976 in the estimated air, co-rotating atmosphere, no wind) [Pa],
         times the wind's present effect (:attr:`air_q_factor`): the fallback uses it for the next seconds."""
-        planet = self.mission.vehicle.planet
-        omega = planet.rotation_rate
-        v_rel = x[3:6] - np.array([-omega * x[1], omega * x[0], 0.0])
-        altitude = float(np.linalg.norm(x[:3])) - planet.radius
+        v_rel = self._wind_free_air_velocity(x[:3], x[3:6])
+        altitude = float(np.linalg.norm(x[:3])) - self.mission.vehicle.planet.radius
         return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel) * self.air_q_factor
 
     def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):

@@ -12,6 +12,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from ps_guidance.models.airdata import AIR_DATA_READINGS
+
 
 class CommandStatus(IntEnum):
     """What a command is based on. Values equal GuidanceCommand.STATUS_* (a test pins this)."""
@@ -38,9 +40,9 @@ def _frozen_array(values, size: int | None = None) -> np.ndarray:
     return array
 
 
-OPTIONAL_READINGS = ("dynamic_pressure[Pa]", "airspeed[m/s]")
-"""``extra`` names that are optional sensor readings (ps_guidance.models.AIR_DATA_READINGS): NaN there means
-no reading, not a bad state."""
+OPTIONAL_READINGS = AIR_DATA_READINGS
+"""``extra`` names that are optional sensor readings (the air data): NaN there means no reading, not a bad
+state."""
 
 
 @dataclass(frozen=True)

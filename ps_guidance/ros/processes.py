@@ -165,4 +165,5 @@ def ros_args(parameters: dict[str, object]) -> list[str]:
     return out
 
 
-__all__ = ["ManagedProcess", "end_with_parent", "loopback_environment", "private_domain_id", "python_module_argv", "ros_args"]
+__all__ = ["ManagedProcess", "end_with_parent", "loopback_environment", "private_domain_id", "python_module_argv",
+           "ros_args"]
