@@ -1,7 +1,7 @@
 """Bench of the Yan (2006) scenarios (docs/yan.md). Prints medians, ratios and the machine load.
 
     OPENBLAS_NUM_THREADS=1 python bench/bench_yan.py [pendulum] [slew] [law] [--starts 200] [--cold-every 20]
-        [--no-backward] [--png FILE] [--json FILE]
+        [--no-backward] [--shift S] [--no-polish-flown] [--png FILE] [--json FILE]
 
 * pendulum: Table 2.3 node sweep 16/24/32 — outer warm/cold re-solve and inner QP (DAQP and our active set)
   medians from the nominal closed loop, beside Yan's column; targets outer warm ≤ 20 ms, inner ≤ 2 ms (32).
@@ -9,8 +9,11 @@
   times over one orbit, the guidance's forward warm chain, a cold multi-start at every (``--cold-every``-th)
   start (3 s CPU budget) and a backward warm chain (skip with ``--no-backward``), and the branch pool
   (``BranchPool``, stepped forward only), each judged against the best of the others (and, an extra row,
-  against the best of all kinds); ``--png`` draws the slew-time curve. Targets: warm ≤ 150 ms median,
-  cold ≤ 3 s, ≥ 99 % optimal.
+  against the best of all kinds); ``--png`` draws the slew-time curve. ``--shift`` moves the whole grid
+  later by that many seconds (docs/yan.md: "bench + 14.38 s", half a step). The pool polishes its flown
+  plan to tolerance (``BranchPool(polish_flown=True)``); ``--no-polish-flown`` measures the pool without it.
+  The bench prints the envelope test beside the solver's own test (KKT to tolerance) before and after that
+  polish. Targets: warm ≤ 150 ms median, cold ≤ 3 s, ≥ 99 % optimal.
 * law: PS control law vs Riccati (30 points), speed ratio.
 """
 from __future__ import annotations
@@ -91,7 +94,8 @@ def plot_slew_times(sweep, path: str) -> None:
     plt.close(figure)
 
 
-def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, yan_steps: int = 100) -> dict:
+def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, yan_steps: int = 100,
+               shift_s: float = 0.0, polish_flown: bool = True) -> dict:
     """Yan's benchmark on his 32-point NLP, then the real-time study on the segmented NLP."""
     from ps_guidance.yan.slew_study import RealTimeSlew, SlewStudy, orbit_start_times, real_time_sweep, slew_time
     study = SlewStudy(32)
@@ -105,17 +109,19 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
           f"multi-start at t0* {slew_time(cold_solution):.2f} s in {cold_info['wall_s']:.2f} s "
           f"({cold_info['iterations']} it)")
     chain = yan_spacing_chain(realtime, cold_solution, optimum["start_s"], yan_steps)
-    times = orbit_start_times(starts, first=optimum["start_s"])
+    times = orbit_start_times(starts, first=optimum["start_s"] + shift_s)
     started = time.time()
     sweep = real_time_sweep(times, realtime, cold_every=cold_every, backward=backward,
+                            pool_options={"polish_flown": polish_flown},
                             progress=lambda text: print(f"    {text} ({time.time() - started:.0f} s, load {load()})",
                                                         flush=True))
     summary = sweep.summary()
     summary["wall_s"] = time.time() - started
     summary["load_end"] = load()
     columns = [k for k in ("warm-pool", "warm-forward", "cold", "warm-backward") if k in summary]
-    print(f"  sweep: {starts} start times {summary['start_spacing_s']:.2f} s apart, {summary['wall_s']:.0f} s wall, "
-          f"load {load()}; each kind judged against the best of the other kinds at the same t0")
+    print(f"  sweep: {starts} start times {summary['start_spacing_s']:.2f} s apart from t0* + {shift_s:g} s, "
+          f"{summary['wall_s']:.0f} s wall, load {load()}; each kind judged against the best of the other kinds "
+          f"at the same t0; warm-pool flown-plan polish {'on' if polish_flown else 'off'}")
     header = f"  {'':34}{'Yan warm':>12}{'Yan cold':>12}" + "".join(f"{k:>16}" for k in columns)
     print(header)
 
@@ -163,6 +169,19 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
         print(f"  warm-pool: leader re-solve (first flyable plan of a step) CPU median {1e3 * np.median(leader):.0f} ms, "
               f"p90 {1e3 * np.percentile(leader, 90):.0f} ms; {np.median(solves):.0f} solves per step (median); "
               f"flown plan from {', '.join(f'{k} {v}' for k, v in sorted(sources.items()))}")
+    polish = summary.get("flown_polish")
+    if polish is not None:
+        pool = summary["warm-pool"]
+        failed = ", ".join(f"{k} {v}" for k, v in sorted(polish["failed_statuses"].items())) or "none"
+        print(f"  warm-pool, the two tests side by side: envelope (within 0.2 % of the other kinds' best) "
+              f"{100 * pool['optimal_fraction']:.1f} %; KKT to tol (IPOPT SOLVED) before the flown-plan polish "
+              f"{100 * polish['kkt_before_fraction']:.1f} %, after {100 * polish['kkt_after_fraction']:.1f} %")
+        print(f"  warm-pool flown-plan polish: attempted at {polish['attempted']} of {polish['steps']} start times "
+              f"(the others were SOLVED already), polished {polish['polished']}, failed {polish['failed']} "
+              f"({failed}); CPU median {1e3 * polish['polish_cpu_median_s']:.0f} ms, p90 "
+              f"{1e3 * polish['polish_cpu_p90_s']:.0f} ms, {polish['polish_iterations_median']:.0f} it median "
+              f"({polish['polish_iterations_p90']:.0f} p90), {100 * polish['cpu_share']:.1f} % of the steps' CPU; "
+              f"largest slew-time change {100 * polish['slew_change_max_rel']:.4f} %")
     warm = summary["warm-forward"]
     print(f"  targets: warm median {1e3 * warm['solve_time_median_s']:.0f} ms <= 150 ms: "
           f"{warm['solve_time_median_s'] <= 0.15} (x{YAN_SLEW['warm_mean_s'] / warm['solve_time_mean_s']:.1f} "
@@ -232,6 +251,9 @@ def main() -> None:
     parser.add_argument("--no-backward", action="store_true", help="slew: skip the backward warm chain")
     parser.add_argument("--png", default=None, help="slew: write the slew-time curve to this PNG")
     parser.add_argument("--yan-steps", type=int, default=100, help="slew: warm steps at Yan's 5.75 s spacing")
+    parser.add_argument("--shift", type=float, default=0.0, help="slew: move the start-time grid later by S s")
+    parser.add_argument("--no-polish-flown", action="store_true",
+                        help="slew: the branch pool without the tolerance polish of its flown plan")
     parser.add_argument("--json", metavar="FILE", default=None)
     args = parser.parse_args()
     out = {"load_start": load()}
@@ -240,7 +262,8 @@ def main() -> None:
     if "law" in args.parts:
         out["law"] = bench_law()
     if "slew" in args.parts:
-        out["slew"] = bench_slew(args.starts, args.cold_every, not args.no_backward, args.png, args.yan_steps)
+        out["slew"] = bench_slew(args.starts, args.cold_every, not args.no_backward, args.png, args.yan_steps,
+                                 args.shift, not args.no_polish_flown)
     out["load_end"] = load()
     if args.json:
         with open(args.json, "w") as handle:

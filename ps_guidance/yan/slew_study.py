@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ps_guidance.problems.yan import npsat1_slew as slew
-from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
+from ps_guidance.solve import Guess, PhaseGuess, Solution, SolveStatus, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
 
@@ -159,6 +159,36 @@ class SweepResult:
         best = self.best()
         return np.where(np.isfinite(best), best, np.nan)
 
+    def flown_polish_summary(self) -> dict | None:
+        """The branch pool's tolerance polish of its flown plans (``pool_steps``), None without a pool:
+        ``kkt_before_fraction`` / ``kkt_after_fraction``, the fraction of start times whose planned / flown
+        plan ended SOLVED (the solver's own test; a step without a plan counts as not); ``attempted`` (planned
+        plan not SOLVED), ``polished``, ``failed`` and the failed polishes' statuses; polish CPU median/p90
+        and iterations over the attempted ones; ``cpu_share``: the polishes' CPU over the steps' CPU (sum);
+        ``slew_change_max_rel``: the largest |polished − planned| / planned slew time among flown polishes."""
+        steps = [s for s in self.pool_steps if "planned_status" in s]
+        if not steps:
+            return None
+        n = len(steps)
+        attempted = [s for s in steps if s["polish_attempted"]]
+        polished = [s for s in attempted if s["polished"]]
+        failed: dict[str, int] = {}
+        for s in attempted:
+            if not s["polished"]:
+                reason = s["polish_status"] if s["polish_status"] != "SOLVED" else "SOLVED but longer"
+                failed[reason] = failed.get(reason, 0) + 1
+        cpu = np.array([s["polish_cpu_s"] for s in attempted]) if attempted else np.zeros(1)
+        its = np.array([s["polish_iterations"] for s in attempted]) if attempted else np.zeros(1)
+        change = [abs(s["polish_slew_change_s"]) / s["planned_slew_time_s"] for s in polished]
+        return {"steps": n, "kkt_before_fraction": sum(s["planned_status"] == "SOLVED" for s in steps) / n,
+                "kkt_after_fraction": sum(s["flown_status"] == "SOLVED" for s in steps) / n,
+                "attempted": len(attempted), "polished": len(polished), "failed": len(attempted) - len(polished),
+                "failed_statuses": failed,
+                "polish_cpu_median_s": float(np.median(cpu)), "polish_cpu_p90_s": float(np.percentile(cpu, 90)),
+                "polish_iterations_median": float(np.median(its)), "polish_iterations_p90": float(np.percentile(its, 90)),
+                "cpu_share": float(sum(s["polish_cpu_s"] for s in steps) / max(sum(s["cpu_s"] for s in steps), 1e-12)),
+                "slew_change_max_rel": float(max(change)) if change else 0.0}
+
     def summary(self) -> dict:
         best = self.best()
         finite = best[np.isfinite(best)]
@@ -167,7 +197,8 @@ class SweepResult:
                 "slew_time_min_s": float(finite.min()) if finite.size else None,
                 "slew_time_max_s": float(finite.max()) if finite.size else None,
                 "start_of_min_s": float(self.start_times[np.argmin(best)]) if finite.size else None,
-                **{kind: self.classify(kind) for kind in self.kinds()}}
+                **{kind: self.classify(kind) for kind in self.kinds()},
+                **({"flown_polish": polish} if (polish := self.flown_polish_summary()) is not None else {})}
 
 
 def set_slew_window(solver: Solver, t0: float) -> None:
@@ -309,6 +340,21 @@ def pool_warm_options() -> WarmStartOptions:
     return WarmStartOptions(mu_init=1e-2, push=1e-2, tol=1e-6, ipopt={"bound_relax_factor": 0.0})
 
 
+def flown_polish_options() -> WarmStartOptions:
+    """The tolerance polish of the flown plan (``BranchPool(polish_flown=True)``): a warm re-solve from the
+    plan's own primal and dual that must end SOLVED (IPOPT Solve_Succeeded), never at the acceptable level.
+
+    * acceptable_iter 0 disables IPOPT's acceptable-level exit: the other warm options allow it (with dual
+      infeasibility unbounded), and that is why about a fifth of the flown plans were not KKT points.
+    * tol 1e-6: the tolerance of the other warm solves, so SOLVED means the same as theirs.
+    * mu_init 1e-8 and pushes 1e-9 with warm_start_init_point (set by :class:`WarmStartOptions`): the plan
+      is already feasible to 1e-6 and complementary to 1e-5, so the barrier starts below that and the bounds
+      barely push the dipoles off their ±30 A·m² bounds; the re-solve stays at the point and only closes the
+      dual and complementarity gaps instead of leaving for a neighbouring minimum (what the pool's own
+      ``"pool"`` polisher, mu_init 1e-2, is meant to do)."""
+    return WarmStartOptions(mu_init=1e-8, push=1e-9, tol=1e-6, ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0})
+
+
 def slew_time(solution: Solution) -> float:
     """tf − t0 of a converged solution, NaN otherwise."""
     if not solution.success:
@@ -406,6 +452,16 @@ class BranchPool:
       with the slew time flown at the previous start time (cap ``explore_max_iter``).
     * **merge**: plans within ``same_branch_tolerance`` in slew time *and* ``same_branch_dipole_rms`` in their
       dipole profiles (RMS, in units of 30 A·m²) are one branch; the shortest plan of this step is flown.
+    * **polish the flown plan to tolerance** (``polish_flown``, on by default): the warm options allow IPOPT's
+      acceptable-level exit, so the shortest plan is often not a KKT point (Yan's "optimal" is the solver's
+      optimality exit). Unless it already ended SOLVED, it is re-solved once more, warm from its own primal
+      and dual, with that exit disabled (:func:`flown_polish_options`, cap ``polish_flown_max_iter``). The
+      polished plan is flown if it ended SOLVED and its slew time is not longer than the unpolished one's by
+      more than ``polish_flown_slack`` (relative); otherwise the unpolished plan is flown and the failed
+      polish is recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
+      default (``polish_feeds_back=False``) the pool's branches and library keep the unpolished plan, so the
+      pool's search is exactly the one without the polish and only the flown plan changes;
+      ``polish_feeds_back=True`` puts the polished plan in their place.
 
     Iteration caps only (unless ``explore_budget_s`` caps the cold explorations' wall time): by default a
     step does the same work on a loaded machine.
@@ -420,7 +476,8 @@ class BranchPool:
                  explore_max_iter: int = 300, polish_max_iter: int = 200, patience: int = 2,
                  same_branch_tolerance: float = 2e-3, same_branch_dipole_rms: float | None = 0.25,
                  explore_budget_s: float | None = None, chain: bool = False, chain_max_iter: int = 500,
-                 cold_at_flown: bool = False):
+                 cold_at_flown: bool = False, polish_flown: bool = True, polish_flown_max_iter: int = 200,
+                 polish_flown_slack: float = 1e-5, polish_feeds_back: bool = False):
         self.realtime = realtime
         self.size = size
         self.refresh_per_step = refresh_per_step
@@ -438,6 +495,13 @@ class BranchPool:
         self.last_flown: Solution | None = None
         # the pool's second warm instance on the same NLP (same layout: plans move between the two as they are)
         self.solver = Solver(realtime.transcribed, real_time_solver_options(), pool_warm_options())
+        # the tolerance polish of the flown plan: a third warm instance, with the acceptable-level exit disabled
+        # (cap 200, like the other polishers: from the chain's acceptable-level plans near t0* the polish took
+        # 1–258 iterations and moved the slew time by −2.4 s to −4e-4 s; at 100 three of 18 hit the cap)
+        self.polish_flown, self.polish_flown_max_iter = polish_flown, polish_flown_max_iter
+        self.polish_flown_slack, self.polish_feeds_back = polish_flown_slack, polish_feeds_back
+        self.flown_polisher = (Solver(realtime.transcribed, real_time_solver_options(), flown_polish_options())
+                               if polish_flown else None)
         self.plans: list[Solution] = []          # distinct branches, the leader first
         self.misses: dict[int, int] = {}         # id(plan) -> consecutive failed re-solves
         self.library: list[tuple[float, Solution]] = []   # (start time, flown plan) of earlier steps
@@ -503,6 +567,27 @@ class BranchPool:
         return self.realtime.solver.solve(plan, warm=False, max_iter=max_iter, costates=False,
                                           max_wall_time=self.explore_budget_s if isinstance(plan, Guess) else None)
 
+    def _polish_to_tolerance(self, t0: float, planned: Solution) -> tuple[Solution, dict]:
+        """The flown plan and the polish's record: ``attempted`` (False when the plan already ended SOLVED or
+        the option is off), ``polished`` (the polished plan is the one flown), ``status``/``iterations``/
+        ``cpu_s``/``wall_s`` of the polish and ``slew_change_s`` (polished minus planned slew time)."""
+        record = {"attempted": False, "polished": False, "status": None, "iterations": 0, "cpu_s": 0.0,
+                  "wall_s": 0.0, "slew_change_s": 0.0}
+        if self.flown_polisher is None or planned.status is SolveStatus.SOLVED:
+            return planned, record
+        set_slew_window(self.flown_polisher, t0)
+        started = time.process_time()
+        polished = self.flown_polisher.solve(planned, warm=True, max_iter=self.polish_flown_max_iter, costates=False)
+        cpu = time.process_time() - started
+        change = slew_time(polished) - slew_time(planned)          # NaN when the polish did not converge
+        # Only a KKT point counts, and it must not cost slew time: a polish that slid to a longer
+        # neighbouring minimum is not the plan the pool chose.
+        accepted = polished.status is SolveStatus.SOLVED and change <= self.polish_flown_slack * slew_time(planned)
+        record.update(attempted=True, polished=bool(accepted), status=polished.status.value,
+                      iterations=polished.iterations, cpu_s=cpu, wall_s=polished.solve_time_s,
+                      slew_change_s=float(change))
+        return (polished if accepted else planned), record
+
     def _explorer(self, t0: float):
         """The next explorer of the cycle that has a seed: (label, kind, seed, cap) or None."""
         for _ in range(len(self._cycle)):
@@ -522,7 +607,10 @@ class BranchPool:
         solve converged: the vehicle flies the last good one) and the figures: ``solves`` (label, iterations,
         wall s, CPU s, slew time s), ``leader_wall_s``/``leader_cpu_s`` (the leader's re-solve: the first
         flyable plan of the step), ``total_wall_s``, ``iterations``, ``branches``, ``source`` (label of the
-        solve that gave the flown plan) and ``branch_wall_s`` (the tracking re-solves)."""
+        solve that gave the flown plan), ``branch_wall_s`` (the tracking re-solves), ``planned`` (the pool's
+        choice before the tolerance polish; the returned plan is it or its polished re-solve) and
+        ``flown_polish`` (the polish's record, :meth:`_polish_to_tolerance`). The polish is in ``solves`` (as
+        ``"flown polish"``) and in the totals; ``source`` names the solve that gave the planned plan."""
         t0 = float(t0)
         if t0 < self.last_t0:
             raise ValueError(f"start time {t0} before the previous one {self.last_t0}: the pool only uses earlier plans")
@@ -583,7 +671,18 @@ class BranchPool:
                  self.explore_max_iter)
         self.steps += 1
         self.last_t0 = t0
-        best = min(converged, key=slew_time) if converged else None
+        planned = min(converged, key=slew_time) if converged else None
+        flown, polish = planned, None
+        if planned is not None:
+            flown, polish = self._polish_to_tolerance(t0, planned)
+            if polish["attempted"]:
+                solves.append(("flown polish", polish["iterations"], polish["wall_s"], polish["cpu_s"],
+                               slew_time(flown) if polish["polished"] else math.nan))
+            if polish["polished"] and self.polish_feeds_back:
+                converged[next(i for i, c in enumerate(converged) if c is planned)] = flown   # by identity
+                source[id(flown)] = source[id(planned)]
+        # what the pool keeps for its next steps: the planned plan, or the flown one if the polish feeds back
+        best = flown if self.polish_feeds_back else planned
         if converged:
             merged = self._merge(converged)
             merged = self._merge(merged + [p for p in carried if not any(self.same_branch(p, m) for m in merged)],
@@ -592,11 +691,12 @@ class BranchPool:
             self.misses = {id(p): self.misses.get(id(p), 0) for p in self.plans}
             self.library.append((t0, best))
             self.last_flown = best
-        return best, {"solves": solves, "branch_wall_s": [s[2] for s in tracking],
+        return flown, {"solves": solves, "branch_wall_s": [s[2] for s in tracking],
                       "leader_wall_s": tracking[0][2] if tracking else 0.0,
                       "leader_cpu_s": tracking[0][3] if tracking else 0.0,
                       "total_wall_s": float(sum(s[2] for s in solves)), "iterations": int(sum(s[1] for s in solves)),
-                      "branches": len(self.plans), "source": source.get(id(best)) if best is not None else None}
+                      "branches": len(self.plans), "source": source.get(id(best)) if best is not None else None,
+                      "planned": planned, "flown_polish": polish}
 
 
 def _moved_guess(guess: Guess, t0: float) -> Guess:
@@ -681,9 +781,19 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
             cpu = time.process_time() - c0
             record(t0, "warm-pool", solution, info["total_wall_s"], cpu, info["iterations"])
             result.branch_solve_times.extend(info["branch_wall_s"])
+            planned, polish = info["planned"], info["flown_polish"] or {}
             result.pool_steps.append({"start_s": float(t0), "cpu_s": cpu, "leader_cpu_s": info["leader_cpu_s"],
                                       "leader_wall_s": info["leader_wall_s"], "solves": len(info["solves"]),
-                                      "branches": info["branches"], "source": info["source"]})
+                                      "branches": info["branches"], "source": info["source"],
+                                      "planned_status": planned.status.value if planned is not None else "NONE",
+                                      "planned_slew_time_s": slew_time(planned) if planned is not None else math.nan,
+                                      "flown_status": solution.status.value if solution is not None else "NONE",
+                                      "polish_attempted": bool(polish.get("attempted", False)),
+                                      "polished": bool(polish.get("polished", False)),
+                                      "polish_status": polish.get("status"),
+                                      "polish_iterations": int(polish.get("iterations", 0)),
+                                      "polish_cpu_s": float(polish.get("cpu_s", 0.0)),
+                                      "polish_slew_change_s": float(polish.get("slew_change_s", 0.0))})
             if progress and (i + 1) % 50 == 0:
                 progress(f"warm-pool {i + 1}/{n} ({info['branches']} branches)")
     if backward:
@@ -695,4 +805,5 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
            "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
-           "real_time_warm_options", "pool_warm_options", "COLD_DURATIONS_S", "BranchPool", "set_slew_window"]
+           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "COLD_DURATIONS_S", "BranchPool",
+           "set_slew_window"]

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from ps_guidance.problems.yan import npsat1_slew as slew
-from ps_guidance.solve import pack_guess
+from ps_guidance.solve import SolveStatus, pack_guess
 from ps_guidance.yan.slew_study import (BranchPool, RealTimeSlew, SweepRecord, SweepResult, orbit_start_times,
                                         slew_time)
 
@@ -117,8 +117,10 @@ def test_branch_pool_merges_duplicates_and_flies_the_shortest(realtime, cold_at_
     plan, info = pool.step(t0)                                 # one warm re-solve, two polishes, one exploration
     assert plan is not None and plan.phase().t0 == pytest.approx(t0)
     assert len(info["branch_wall_s"]) == 1 and info["total_wall_s"] >= info["branch_wall_s"][0]
-    assert plan is pool.plans[0]
-    assert slew_time(plan) == min(slew_time(p) for p in pool.plans)
+    planned = info["planned"]                                  # the pool's choice, before the tolerance polish
+    assert planned is pool.plans[0]
+    assert slew_time(planned) == min(slew_time(p) for p in pool.plans)
+    assert plan is planned or info["flown_polish"]["polished"]
     assert slew_time(plan) <= slew_time(seed) * 1.01           # T(t0) is flat near the optimum
 
 
@@ -186,4 +188,86 @@ def test_branch_pool_chain_lineage_is_the_plain_warm_chain(realtime, cold_at_opt
             previous = chained
         assert slew_time(pool.chain_plan) == pytest.approx(slew_time(previous), rel=1e-9)
         if chained.success:
-            assert slew_time(plan) <= slew_time(chained) + 1e-9
+            assert slew_time(info["planned"]) <= slew_time(chained) + 1e-9
+            # the flown plan may be its tolerance polish: never longer than the planned one beyond the slack
+            assert slew_time(plan) <= slew_time(info["planned"]) * (1 + pool.polish_flown_slack) + 1e-9
+
+
+# ---- the tolerance polish of the flown plan (BranchPool(polish_flown=True)) ------------------------------
+# The first step of the bench's grid after t0*, tracked from the cold plan at t0*: the warm re-solve ends at
+# IPOPT's acceptable level (233.281 s; measured), so the pool's plan is not a KKT point before the polish.
+POLISH_START = ORBIT_STARTS[1]
+
+
+def test_flown_plan_polish_turns_an_acceptable_plan_into_a_kkt_point(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0)        # only the leader's re-solve
+    pool.add(seed)
+    plan, info = pool.step(POLISH_START)
+    planned, polish = info["planned"], info["flown_polish"]
+    assert planned.status is SolveStatus.ACCEPTABLE                    # the case the polish is for
+    assert polish["attempted"] and polish["polished"] and polish["status"] == "SOLVED"
+    assert plan is not planned and plan.status is SolveStatus.SOLVED
+    assert plan.phase().t0 == pytest.approx(POLISH_START)
+    # it stays at the point: same slew time within a rounding amount, constraints still met
+    assert slew_time(plan) == pytest.approx(slew_time(planned), rel=1e-5)
+    assert plan.max_violation < 1e-6
+    assert 0 < polish["iterations"] <= pool.polish_flown_max_iter
+    assert [s[0] for s in info["solves"]] == ["track", "flown polish"]
+    # by default the pool keeps searching from the unpolished plan (its history is the one without the polish)
+    assert pool.plans[0] is planned and pool.library[-1][1] is planned
+
+
+def test_flown_plan_polish_feeds_back_when_asked(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_feeds_back=True)
+    pool.add(seed)
+    plan, info = pool.step(POLISH_START)
+    assert info["flown_polish"]["polished"]
+    assert pool.plans[0] is plan and pool.library[-1][1] is plan and pool.last_flown is plan
+    assert info["source"] == "track"
+
+
+def test_failed_flown_plan_polish_falls_back_to_the_unpolished_plan(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    # a cap of 0 iterations: the polish stops before its first step (MAX_ITER), so it cannot converge
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=0)
+    pool.add(seed)
+    plan, info = pool.step(POLISH_START)
+    polish = info["flown_polish"]
+    assert polish["attempted"] and not polish["polished"] and polish["status"] == "MAX_ITER"
+    assert plan is info["planned"] and plan.status is SolveStatus.ACCEPTABLE
+    assert math.isnan(polish["slew_change_s"])
+
+
+def test_flown_plan_polish_is_skipped_without_the_option_or_when_already_solved(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    off = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown=False)
+    off.add(seed)
+    plan, info = off.step(POLISH_START)
+    assert off.flown_polisher is None and plan is info["planned"] and not info["flown_polish"]["attempted"]
+    assert plan.status is SolveStatus.ACCEPTABLE
+    on = BranchPool(realtime, polishers=(), explore_per_step=0)
+    solved, record = on._polish_to_tolerance(BENCHMARK_START, seed)      # the cold plan ended SOLVED
+    assert seed.status is SolveStatus.SOLVED and solved is seed and not record["attempted"]
+
+
+def test_sweep_reports_kkt_before_and_after_the_flown_plan_polish():
+    def step(start, planned, flown, attempted, polished, status, cpu):
+        return {"start_s": start, "cpu_s": 1.0, "planned_status": planned, "planned_slew_time_s": 250.0,
+                "flown_status": flown, "polish_attempted": attempted, "polished": polished, "polish_status": status,
+                "polish_iterations": 10 if attempted else 0, "polish_cpu_s": cpu,
+                "polish_slew_change_s": -0.025 if polished else math.nan}
+    sweep = SweepResult(np.array([0.0, 10.0, 20.0, 30.0]))
+    sweep.pool_steps += [step(0.0, "SOLVED", "SOLVED", False, False, None, 0.0),
+                         step(10.0, "ACCEPTABLE", "SOLVED", True, True, "SOLVED", 0.2),
+                         step(20.0, "ACCEPTABLE", "ACCEPTABLE", True, False, "MAX_ITER", 0.4),
+                         step(30.0, "NONE", "NONE", False, False, None, 0.0)]
+    figures = sweep.summary()["flown_polish"]
+    assert figures["kkt_before_fraction"] == 0.25 and figures["kkt_after_fraction"] == 0.5
+    assert (figures["attempted"], figures["polished"], figures["failed"]) == (2, 1, 1)
+    assert figures["failed_statuses"] == {"MAX_ITER": 1}
+    assert figures["polish_cpu_median_s"] == pytest.approx(0.3)
+    assert figures["cpu_share"] == pytest.approx(0.6 / 4.0)
+    assert figures["slew_change_max_rel"] == pytest.approx(1e-4)
+    assert SweepResult(np.array([0.0])).flown_polish_summary() is None
