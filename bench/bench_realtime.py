@@ -4,7 +4,7 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
-        [--air-data on|off|both] [--jobs 2] [--clock thread_cpu]
+        [--air-data on|off|both] [--axial on|off|both] [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
 
@@ -88,19 +88,30 @@ def without_air_data(case):
     return replace(case, air_data=None, engine=replace(case.engine, estimate_air_density=False))
 
 
+def without_axial_estimate(case):
+    """``case`` with guidance flying its own axial force coefficient throughout (no in-flight C_A(M) estimate)."""
+    return replace(case, engine=replace(case.engine, estimate_axial_force=False))
+
+
+VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
+            "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate}
+"""The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
+
+
 def _fly_report(args):
-    name, seed, clock, air = args
-    case = with_clock(case_named(name, seed), clock)
-    result = fly(case if air else without_air_data(case))
-    return report_of(result), result.engine.problem.air_density_scale
+    name, seed, clock, variant = args
+    case = VARIANTS[variant](with_clock(case_named(name, seed), clock))
+    result = fly(case)
+    return report_of(result), result.engine.problem.air_density_scale, case.air_data is not None
 
 
 def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tuple[str, ...]) -> dict:
-    """Fly ``base`` dispersed for every seed (and variant: with / without air data); per-flight JSON lines as
-    they land, then per variant the medians, worst cases and targets met, and with two variants the paired
-    per-seed differences (same seed = same truth, winds and navigation noise)."""
+    """Fly ``base`` dispersed for every seed (and variant, :data:`VARIANTS`: with / without air data, with /
+    without the axial-force estimate); per-flight JSON lines as they land, then per variant the medians, worst
+    cases and targets met, and with two variants the paired per-seed differences (same seed = same truth, winds
+    and navigation noise)."""
     aero = "tabular" if "IV" in base else "simplified"
-    flights = [(base, seed, clock, variant == "with air data") for seed in seeds for variant in variants]
+    flights = [(base, seed, clock, variant) for seed in seeds for variant in variants]
     pool = None
     if jobs > 1:
         import multiprocessing
@@ -108,12 +119,11 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
     flown = pool.imap(_fly_report, flights) if pool is not None else map(_fly_report, flights)
     results: dict[str, list] = {v: [] for v in variants}
     try:
-        for (_, seed, _, air), (report, estimate) in zip(flights, flown):     # printed as each flight lands
-            variant = "with air data" if air else "without"
+        for (_, seed, _, variant), (report, estimate, air) in zip(flights, flown):   # printed as each flight lands
             truth = case_named(base, seed).dispersions
             mark = yardsticks(aero, report, model_of(truth))
             met = targets(report, mark["basin_optimum"], clock)
-            results[variant].append((seed, report, mark, met, estimate, truth.density_scale))
+            results[variant].append((seed, report, mark, met, estimate, truth.density_scale, air))
             print(json.dumps({"seed": seed, "variant": variant, "truth_density_scale": truth.density_scale,
                               "estimated_density_scale": estimate, **report.to_json(), "yardsticks": mark,
                               "targets": met}), flush=True)
@@ -135,16 +145,16 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
             values = np.array([m[key] for m in marks])
             print(f"mass {key:12s} median {np.median(values):+.3f} %  worst {values.min():+.3f} %")
         errors = np.array([100 * (r[4] / r[5] - 1) for r in rows])
-        if variant == "with air data":
+        if all(r[6] for r in rows):
             print(f"air estimate vs truth    median {np.median(errors):+.2f} %  worst {errors[np.argmax(abs(errors))]:+.2f} %")
         for key in table[0]:
             print(f"target {key:30s} met in {sum(t[key] for t in table)} / {len(table)} runs")
         print(f"runs meeting every target: {sum(all(t.values()) for t in table)} / {len(table)}")
     if len(variants) == 2:
-        with_air, without = results["with air data"], results["without"]
-        print("## paired: with air data minus without, per seed")
-        print(f"{'seed':>4s} {'density':>8s} {'estimate':>8s} {'mass vs opt. (air / none) %':>28s} "
-              f"{'max q (air / none) kPa':>24s} {'misses':>8s}")
+        with_air, without = results[variants[0]], results[variants[1]]
+        print(f"## paired: {variants[0]} minus {variants[1]}, per seed")
+        print(f"{'seed':>4s} {'density':>8s} {'estimate':>8s} {'mass vs opt. (first / second) %':>32s} "
+              f"{'max q (first / second) kPa':>28s} {'misses':>8s}")
         gains, q_drops = [], []
         for a, b in zip(with_air, without):
             gains.append(a[2]["vs_basin_pct"] - b[2]["vs_basin_pct"])
@@ -152,11 +162,11 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
             print(f"{a[0]:4d} {a[5]:8.4f} {a[4]:8.4f} {a[2]['vs_basin_pct']:+13.3f} / {b[2]['vs_basin_pct']:+.3f} "
                   f"{a[1].max_q_pa / 1e3:14.2f} / {b[1].max_q_pa / 1e3:.2f} "
                   f"{a[1].deadline_misses:5d} / {b[1].deadline_misses}")
-        print(f"mass gain from air data: median {np.median(gains):+.3f} points, mean {np.mean(gains):+.3f}, "
+        print(f"mass gain, {variants[0]}: median {np.median(gains):+.3f} points, mean {np.mean(gains):+.3f}, "
               f"worst {min(gains):+.3f}, best {max(gains):+.3f}")
         print(f"max q change: median {np.median(q_drops):+.0f} Pa; "
-              f"q <= 1.01 q_max with air data {sum(a[3]['max q <= 1.01 q_max'] for a in with_air)} / {len(with_air)}, "
-              f"without {sum(b[3]['max q <= 1.01 q_max'] for b in without)} / {len(without)}")
+              f"q <= 1.01 q_max {variants[0]} {sum(a[3]['max q <= 1.01 q_max'] for a in with_air)} / {len(with_air)}, "
+              f"{variants[1]} {sum(b[3]['max q <= 1.01 q_max'] for b in without)} / {len(without)}")
     return results
 
 
@@ -280,6 +290,9 @@ def main() -> int:
     parser.add_argument("--air-data", choices=("on", "off", "both"), default="on",
                         help="dispersed: fly with the vehicle's air data (guidance estimates the air), without, or "
                              "both (each seed twice, paired deltas printed)")
+    parser.add_argument("--axial", choices=("on", "off", "both"), default=None,
+                        help="dispersed: fly with the in-flight axial-force estimate (on, the default), without, or "
+                             "both (paired); with air data. Overrides --air-data")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock)
     if args.what == "cases":
@@ -290,6 +303,9 @@ def main() -> int:
         seeds = list(range(args.seed0, args.seed0 + args.runs))
         variants = ("with air data", "without") if args.air_data == "both" else \
             (("with air data",) if args.air_data == "on" else ("without",))
+        if args.axial is not None:
+            variants = {"both": ("with axial estimate", "without axial estimate"), "on": ("with axial estimate",),
+                        "off": ("without axial estimate",)}[args.axial]
         dispersed(args.base, seeds, args.clock, args.jobs, variants)
         print(load())
     else:

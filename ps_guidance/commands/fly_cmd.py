@@ -66,6 +66,9 @@ def register(subparsers) -> None:
     fly.add_argument("--plot", metavar="FILE", default=None, help="plot altitude, speed, thrust, q, acceleration")
     fly.add_argument("--reference", action="store_true",
                      help="also solve the converged open-loop optimum of the truth model")
+    fly.add_argument("--axial-prior", metavar="FILE", default=None,
+                     help="burn-coast-burn cases: start the in-flight axial-force estimate from a previous flight's "
+                          "(a fly --json output, its axial_estimate, or a JSON list of coefficients)")
     fly.set_defaults(func=run_fly)
 
 
@@ -88,6 +91,12 @@ def run_fly(args) -> int:
     except KeyError as exc:
         print(exc.args[0], file=sys.stderr)
         return 2
+    if args.axial_prior is not None:
+        try:
+            case = with_axial_prior(case, args.axial_prior)
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            print(f"--axial-prior {args.axial_prior}: {exc}", file=sys.stderr)
+            return 2
     print(f"flying {case.name}: {case.description}", file=sys.stderr, flush=True)
     result = fly(case, progress=True)
     report = report_of(result)
@@ -100,6 +109,9 @@ def run_fly(args) -> int:
         plot_flight(result, args.plot)
     if args.json:
         record = report.to_json()
+        estimator = getattr(result.engine, "axial_estimator", None)
+        if estimator is not None:
+            record["axial_estimate"] = estimator.to_json()
         if reference is not None:
             record["reference_mass_fraction"] = reference
             record["mass_fraction_vs_reference_pct"] = 100.0 * (report.final_mass_fraction / reference - 1.0)
@@ -115,6 +127,25 @@ def run_fly(args) -> int:
             print(f"mass fraction vs the best open-loop optimum ({best.mass_fraction:.6f} at t_f "
                   f"{best.final_time_s:.0f} s): {100 * (report.final_mass_fraction / best.mass_fraction - 1):+.3f} %")
     return 0
+
+
+def with_axial_prior(case, path: str):
+    """``case`` whose engine starts its axial-force estimate from the coefficients in ``path``: a ``fly --json``
+    output (its ``axial_estimate.corrections``), an ``axial_estimate`` object, or a plain list."""
+    from dataclasses import replace
+
+    from ps_guidance.realtime.ascent_guidance import AXIAL_BASIS
+
+    with open(path) as f:
+        data = json.load(f)
+    if isinstance(data, dict):
+        data = data.get("axial_estimate", data)["corrections"]
+    corrections = tuple(float(c) for c in data)
+    if len(corrections) != AXIAL_BASIS.size:
+        raise ValueError(f"{len(corrections)} coefficients, the Mach basis has {AXIAL_BASIS.size}")
+    if not case.engine.estimate_axial_force or not getattr(case.guidance, "axial_correction", False):
+        raise ValueError(f"{case.name} flies no axial-force estimate (burn-coast-burn cases only)")
+    return replace(case, engine=replace(case.engine, axial_prior=corrections))
 
 
 def plot_flight(result, path: str) -> None:

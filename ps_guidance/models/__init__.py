@@ -4,7 +4,8 @@ Importing this package does not import CasADi; only the smooth NLP models (:clas
 :class:`SmoothTabularAerodynamics`) and CasADi arguments do. See docs/models.md for conventions, units and
 sources.
 """
-from .aerodynamics import AeroTable, SimplifiedAerodynamics, SmoothTabularAerodynamics, TabularAerodynamics
+from .aerodynamics import (AeroTable, AxialCorrectedAerodynamics, MachBasis, SimplifiedAerodynamics,
+                           SmoothTabularAerodynamics, TabularAerodynamics)
 from .airdata import (AIR_DATA_AIRSPEED, AIR_DATA_DYNAMIC_PRESSURE, AIR_DATA_READINGS, AerodynamicAngles,
                       AltitudeWindProfile, aerodynamic_angles, body_relative_velocity, dynamic_pressure,
                       local_east_north_up, mach_number, relative_velocity)
@@ -32,6 +33,7 @@ from .vehicles import (REA_SINGLE_STAGE_GUIDANCE, REA_SINGLE_STAGE_VEHICLE, REA_
 
 __all__ = [
     "AIR_DATA_AIRSPEED", "AIR_DATA_DYNAMIC_PRESSURE", "AIR_DATA_READINGS", "AirDataSensor", "AeroTable",
+    "AxialCorrectedAerodynamics", "MachBasis",
     "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
     "EARTH_REA", "EARTH_REA_NON_ROTATING", "Engine", "ExponentialAtmosphere", "FlightQuantities",
     "GODDARD_SINGLE_STAGE", "GODDARD_TWO_STAGE", "GoddardRocket", "GoddardStage", "InitialState", "LaunchSite",

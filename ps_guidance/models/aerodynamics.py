@@ -14,6 +14,9 @@ is A_B = q A_ref C_B in body axes and A_I = R(q) A_B inertial (eqs. 6.78-6.79, 6
   re-expressed in smooth variables: c = cos alpha_tot = V_Bx/|V_B| and g_N = C_N / sin alpha_tot (finite
   at 0 and 180 deg because C_N is odd in alpha). Then C_N sin phi = g_N V_By/|V_B| and
   C_N cos phi = g_N V_Bz/|V_B|, smooth in V_B. C_A and g_N are cubic B-splines over (M, c).
+* :class:`AxialCorrectedAerodynamics` — any of the above with its axial coefficient corrected by a smooth
+  function of Mach, δC_A(M) = Σ c_k φ_k(M) (:class:`MachBasis`); the in-flight estimate of the guidance's
+  axial-force error (:mod:`ps_guidance.realtime.estimation`). Generic (floats / numpy / CasADi).
 """
 from __future__ import annotations
 
@@ -214,4 +217,117 @@ class SmoothTabularAerodynamics:
         return tuple(float(o) if o.ndim == 0 else o for o in out)
 
 
-__all__ = ["AeroTable", "SimplifiedAerodynamics", "SmoothTabularAerodynamics", "TabularAerodynamics"]
+@dataclass(frozen=True)
+class MachBasis:
+    """Normalised Gaussian radial basis functions of the nominal Mach number M = V_air / ``speed_of_sound``:
+    φ_k(M) = g_k / Σ_j g_j with g_k = exp(−½ ((ξ(M) − ξ_k) / w)²), on knots equally spaced in ξ = ln(M + offset).
+
+    Why this basis: it is smooth everywhere (the NLP differentiates it twice), it is a partition of unity (a
+    constant correction is represented exactly, and beyond the last knot the function stays at the last
+    coefficient: the estimate persists into the Mach range not flown yet rather than falling back to zero),
+    and the log spacing puts the knots closest where axial-force curves change fastest, through the
+    transonic drag rise (ΔM ≈ 0.25 at M 1, ≈ 1.5 at M 8 with the defaults).
+
+    Why a nominal Mach (one speed of sound, 300 m/s, the tropopause's 295 to the stratopause's 330): the true
+    Mach number needs the speed of sound at each node, an interpolant that doubled the cost of the correction
+    in the NLP (measured: +11 ms per IPOPT iteration against +8.5 ms for the basis itself). The correction is
+    learnt and used along the same ascent, so it only has to be a function of something the ascent maps one
+    to one onto Mach; 300 m/s puts the knots' transonic spacing where the drag rise is flown (9–12 km).
+
+    first, last : nominal Mach of the first and last knot; spacing : knot spacing in ξ (the knots are spread
+    evenly between the two, so the actual spacing is within half a knot of this); width : w as a multiple of
+    the spacing; offset : of the log warp.
+    """
+
+    first: float = 0.2
+    last: float = 8.0
+    spacing: float = 0.12
+    width: float = 1.0
+    offset: float = 0.7
+    speed_of_sound: float = 300.0
+
+    @property
+    def knots_xi(self) -> np.ndarray:
+        lo, hi = math.log(self.first + self.offset), math.log(self.last + self.offset)
+        count = int(round((hi - lo) / self.spacing)) + 1
+        return np.linspace(lo, hi, count)
+
+    @property
+    def knots_mach(self) -> np.ndarray:
+        """The knots as nominal Mach numbers."""
+        return np.exp(self.knots_xi) - self.offset
+
+    @property
+    def size(self) -> int:
+        return len(self.knots_xi)
+
+    def _xi_from_centre(self, mach, ops):
+        """(ξ − ξ_c) / w² · Δ and the Gaussian width w, with ξ_c the middle knot and Δ the actual spacing. Mach is
+        clamped to [0, last + 3 widths] first: beyond it the basis is flat to rounding, and the clamp keeps the
+        exponentials away from overflow at orbital speeds."""
+        knots = self.knots_xi
+        delta = float(knots[1] - knots[0])
+        w = self.width * delta
+        hi = math.exp(float(knots[-1]) + 3.0 * w) - self.offset
+        xi = ops.log(ops.fmin(ops.fmax(mach, 0.0), hi) + self.offset)
+        return (xi - float(knots[len(knots) // 2])) * delta / (w * w), delta, w
+
+    def _weights(self, delta: float, w: float) -> list[float]:
+        centre = len(self.knots_xi) // 2
+        return [math.exp(-0.5 * ((k - centre) * delta / w) ** 2) for k in range(self.size)]
+
+    def values(self, mach, ops=None) -> list:
+        """[φ_0(M), …, φ_{K−1}(M)] (floats, numpy arrays or CasADi expressions)."""
+        ops = ops or ops_for(mach)
+        exponent, delta, w = self._xi_from_centre(mach, ops)
+        centre = len(self.knots_xi) // 2
+        # g_k ∝ exp(−½ η_k²/w²) · exp(η η_k / w²) with η = ξ − ξ_c, η_k = (k − c) Δ (the common factor cancels)
+        g = [weight * ops.exp((k - centre) * exponent) for k, weight in enumerate(self._weights(delta, w))]
+        total = g[0]
+        for term in g[1:]:
+            total = total + term
+        return [term / total for term in g]
+
+    def evaluate(self, coefficients, mach, ops=None):
+        """Σ c_k φ_k(M), as the ratio of two polynomials in B = exp((ξ − ξ_c) Δ / w²) (Horner): one exponential
+        instead of K, for the NLP (the same function as :meth:`values`, to rounding)."""
+        ops = ops or ops_for(mach, *coefficients)
+        exponent, delta, w = self._xi_from_centre(mach, ops)
+        weights = self._weights(delta, w)
+        base = ops.exp(exponent)
+        numerator, denominator = coefficients[-1] * weights[-1], weights[-1]
+        for c, weight in zip(reversed(coefficients[:-1]), reversed(weights[:-1])):
+            numerator = numerator * base + c * weight
+            denominator = denominator * base + weight
+        return numerator / denominator
+
+
+class AxialCorrectedAerodynamics:
+    """``base`` aerodynamics with the axial force coefficient C_A = −C_Bx raised by δC_A(M) = Σ c_k φ_k(M)
+    (``basis``, ``corrections`` c_k: floats or CasADi symbols; M the basis' nominal Mach |V_B| / a_ref). Normal
+    and side force are ``base``'s. Why only C_A: along the flight path it is the axial force that costs
+    propellant (docs/realtime.md: the table's C_A alone recovers nearly all of what the whole table does), and
+    it is what a velocity residual along the body axis observes."""
+
+    def __init__(self, base, corrections, basis: MachBasis = MachBasis()):
+        if len(corrections) != basis.size:
+            raise ValueError(f"{len(corrections)} corrections for a {basis.size}-knot Mach basis")
+        self.base, self.basis, self.corrections = base, basis, tuple(corrections)
+        self.reference_area = base.reference_area
+        self.uses_mach = base.uses_mach
+
+    def nominal_mach(self, vbx, vby, vbz, ops=None):
+        ops = ops or ops_for(vbx, vby, vbz)
+        return ops.sqrt(vbx * vbx + vby * vby + vbz * vbz) / self.basis.speed_of_sound
+
+    def axial_correction(self, nominal_mach, ops=None):
+        """δC_A at nominal Mach ``nominal_mach``."""
+        return self.basis.evaluate(self.corrections, nominal_mach, ops)
+
+    def body_coefficients(self, vbx, vby, vbz, mach=None, ops=None):
+        cbx, cby, cbz = self.base.body_coefficients(vbx, vby, vbz, mach, ops=ops)
+        return cbx - self.axial_correction(self.nominal_mach(vbx, vby, vbz, ops), ops), cby, cbz
+
+
+__all__ = ["AeroTable", "AxialCorrectedAerodynamics", "MachBasis", "SimplifiedAerodynamics",
+           "SmoothTabularAerodynamics", "TabularAerodynamics"]

@@ -48,8 +48,9 @@ from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
-from .ascent_guidance import (AIR_DENSITY, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES, AscentFlightAdapter,
-                              add_air_parameters, add_flight_phase, add_orbit_insertion, recovery_options)
+from .ascent_guidance import (AIR_DENSITY, AXIAL_CORRECTION, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES,
+                              AscentFlightAdapter, add_air_parameters, add_flight_phase, add_orbit_insertion,
+                              recovery_options)
 from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
@@ -127,6 +128,9 @@ class AscentCoastGuidanceConfig:
         (III) and 0.29 % (IV) of final mass to it; full convergence gains only 0.006 % more.
     recovery_mu_init, recovery_push : the boost re-solve after a failed one runs at this initial barrier and
         push (``ascent_guidance.recovery_options``; None: no recovery instance).
+    axial_correction : the boost NLP's atmospheric phases carry the runtime parameters of an axial-force
+        correction δC_A(M) (``ascent_guidance.AXIAL_CORRECTION``), which the engine estimates in flight
+        (``EngineConfig.estimate_axial_force``). At 0 (no estimate) the NLP is the uncorrected one.
     """
 
     near_duration: float = 20.0
@@ -164,6 +168,7 @@ class AscentCoastGuidanceConfig:
     warm_ipopt: tuple = ()
     recovery_mu_init: float | None = 1e-5
     recovery_push: float = 1e-6
+    axial_correction: bool = True
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -220,7 +225,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
     problem = Problem(f"rea_ascent_coast_guidance_{mode}", sense="maximize", objective_units="m_o",
                       objective_scale=0.05, description=f"Rea Ch. 8 ascent re-solved in flight ({mode} mode)")
     if mode == "boost":
-        add_air_parameters(problem)
+        add_air_parameters(problem, axial_correction=config.axial_correction)
     guesses = {"near": (0.0, config.near_duration), "burn1": (config.near_duration, 350.0), "burn2": (2000.0, 2010.0)}
     for index, name in enumerate(names):
         t0 = 0.0 if index == 0 else Free(0.0, config.tf_max, guess=guesses[name][0])
@@ -234,6 +239,8 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
                          fix_roll=config.fix_roll, density_scale=config.density_scale,
                          air_parameter=AIR_DENSITY if atmospheric else None,
                          q_factor_parameter=NEAR_Q_FACTOR if name == "near" else None,
+                         axial_correction_parameters=(AXIAL_CORRECTION if atmospheric and config.axial_correction
+                                                      else None),
                          min_thrust_acceleration=(floor if name != "burn2" else
                                                   config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
@@ -327,6 +334,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                  preflight: Solution | None = None):
         super().__init__(mission, config.aero, config.q_limit_fraction, config.density_scale)
         self.config = config
+        self.axial_correction = config.axial_correction
         self.relaxed = config.q_relaxation_weight > 0.0
         if warm_options is None:
             warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,

@@ -28,7 +28,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ps_guidance.models import (STANDARD_GRAVITY, DensityScaledAtmosphere, UsStandardAtmosphere1976,
+from ps_guidance.models import (STANDARD_GRAVITY, AxialCorrectedAerodynamics, DensityScaledAtmosphere, MachBasis, UsStandardAtmosphere1976,
                                 body_to_inertial_components, launch_initial_state, quaternion_norm_squared,
                                 sensed_acceleration_squared, truth_dynamics)
 from ps_guidance.models.attitude import multiply, normalize, rotate
@@ -53,6 +53,12 @@ air-data estimate; 1 when the vehicle has no air data)."""
 NEAR_Q_FACTOR = "near_q_factor"
 """Runtime parameter: the wind's present effect on q, (V_air / |V − Ω×R|)², applied to the q limit of the near
 phase only (the wind a few km higher is unknown; 1 without air data)."""
+AXIAL_BASIS = MachBasis()
+"""The Mach basis of the in-flight axial-force correction δC_A(M) (:class:`~ps_guidance.models.MachBasis`)."""
+AXIAL_CORRECTION = tuple(f"axial_correction_{k}" for k in range(AXIAL_BASIS.size))
+"""Runtime parameters of the guidance NLPs: the coefficients c_k of δC_A(M) = Σ c_k φ_k(M), the engine's estimate
+of what the guidance's axial force coefficient misses (:class:`~.estimation.AxialForceEstimator`; 0 before any
+sample)."""
 
 
 @dataclass(frozen=True)
@@ -135,7 +141,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                      fix_roll: bool = False, coast_attitude_weight: float = 0.0,
                      min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None,
                      density_scale: float = 1.0, air_parameter: str | None = None,
-                     q_factor_parameter: str | None = None) -> Phase:
+                     q_factor_parameter: str | None = None,
+                     axial_correction_parameters: tuple[str, ...] | None = None) -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
@@ -144,9 +151,11 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     without a free control would lack; see :mod:`~ps_guidance.problems.rea.ascent_single_stage_coast`);
     ``density_scale``: the planner's air is the US 1976 density times this (a day-of-launch atmosphere);
     ``air_parameter``: and times this runtime parameter of ``problem`` (the in-flight air-data estimate);
-    ``q_factor_parameter``: the q row's q is multiplied by this runtime parameter (the wind's present effect)."""
+    ``q_factor_parameter``: the q row's q is multiplied by this runtime parameter (the wind's present effect);
+    ``axial_correction_parameters``: the axial force coefficient is raised by δC_A(M) = Σ p[name_k] φ_k(M)
+    (:data:`AXIAL_BASIS`; the in-flight aerodynamic estimate)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
-    planned_air, aerodynamics = smooth_atmosphere(density_scale), aero_model(aero)
+    planned_air, model_aero = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
     m_low, m_high = vehicle.stage_mass_bounds(0)
     start = launch_initial_state(mission.launch_site, planet)
@@ -172,15 +181,20 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     def _air(p):
         return planned_air if air_parameter is None else DensityScaledAtmosphere(planned_air, p[air_parameter])
 
+    def _aero(p):
+        if axial_correction_parameters is None:
+            return model_aero
+        return AxialCorrectedAerodynamics(model_aero, [p[name] for name in axial_correction_parameters], AXIAL_BASIS)
+
     def _fq(x, u, p):
-        return ascent_flight_quantities(x, u, planet=planet, atmosphere=_air(p), aerodynamics=aerodynamics)
+        return ascent_flight_quantities(x, u, planet=planet, atmosphere=_air(p), aerodynamics=_aero(p))
 
     def _q_limited(x, u, p):
         q = _fq(x, u, p).dynamic_pressure
         return q if q_factor_parameter is None else q * p[q_factor_parameter]
 
     phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=_air(p),
-                                                   aerodynamics=aerodynamics, exhaust_velocity=v_exit))
+                                                   aerodynamics=_aero(p), exhaust_velocity=v_exit))
 
     phase.add_path_constraint("unit quaternion |q|^2 = 1",
                               lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
@@ -221,10 +235,15 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     return phase
 
 
-def add_air_parameters(problem: Problem) -> None:
-    """The runtime parameters of the air-data estimates (:data:`AIR_DENSITY`, :data:`NEAR_Q_FACTOR`), at 1."""
+def add_air_parameters(problem: Problem, axial_correction: bool = False) -> None:
+    """The runtime parameters of the air-data estimates (:data:`AIR_DENSITY`, :data:`NEAR_Q_FACTOR`), at 1, and
+    with ``axial_correction`` those of the axial-force estimate (:data:`AXIAL_CORRECTION`), at 0."""
     problem.add_runtime_parameter(AIR_DENSITY, 1.0, description="flown / planned air density (air-data estimate)")
     problem.add_runtime_parameter(NEAR_Q_FACTOR, 1.0, description="wind's present effect on q (air-data estimate)")
+    if axial_correction:
+        for k, name in enumerate(AXIAL_CORRECTION):
+            problem.add_runtime_parameter(name, 0.0, description=f"axial force coefficient correction at nominal Mach "
+                                          f"{AXIAL_BASIS.knots_mach[k]:.2f} (in-flight estimate)")
 
 
 def build_ascent_guidance_problem(mission: AscentMission, config: AscentGuidanceConfig) -> Problem:
@@ -322,6 +341,7 @@ class AscentFlightAdapter(GuidanceProblem):
     horizon = "shrinking"
     state_names = STATES
     control_names = COMMAND_CONTROLS
+    axial_basis = AXIAL_BASIS
 
     def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float, density_scale: float = 1.0):
         self.mission = mission
@@ -335,7 +355,8 @@ class AscentFlightAdapter(GuidanceProblem):
         self._planned_density_scale = float(density_scale)     # the planner's day-of-launch air (add_flight_phase)
         self._atmosphere = self._standard_air
         self.set_air(1.0)
-        self._aero = aero_model(aero, smooth=False)
+        self._model_aero = self._aero = aero_model(aero, smooth=False)
+        self.axial_corrections = np.zeros(AXIAL_BASIS.size)
 
     # -- the air ----------------------------------------------------------------------------------------
     def _wind_free_air_velocity(self, r: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -364,6 +385,29 @@ class AscentFlightAdapter(GuidanceProblem):
             solver.set_parameter(AIR_DENSITY, self.air_density_scale)
         if NEAR_Q_FACTOR in index:
             solver.set_parameter(NEAR_Q_FACTOR, self.air_q_factor)
+        if AXIAL_CORRECTION[0] in index:
+            for name, value in zip(AXIAL_CORRECTION, self.axial_corrections.tolist()):
+                solver.set_parameter(name, value)
+
+    # -- the axial force --------------------------------------------------------------------------------
+    def set_axial_correction(self, corrections) -> None:
+        """Fly the predictions with C_A raised by δC_A(M) = Σ c_k φ_k(M) (:data:`AXIAL_BASIS`), and the NLP at
+        its next :meth:`configure` (:meth:`apply_air`); the engine's :class:`~.estimation.AxialForceEstimator`."""
+        self.axial_corrections = np.array(corrections, dtype=float)
+        self._aero = (self._model_aero if not np.any(self.axial_corrections) else
+                      AxialCorrectedAerodynamics(self._model_aero, self.axial_corrections.tolist(), AXIAL_BASIS))
+
+    def axial_force_model(self, x: np.ndarray, quaternion: np.ndarray) -> tuple[np.ndarray, float, float, float]:
+        """(X_body, q A / m [m/s² per unit C_A], nominal Mach, the model's C_A) at state ``x``: the guidance model's air
+        (estimated density, co-rotating, no wind), what :class:`~.estimation.AxialForceEstimator` integrates."""
+        planet = self.mission.vehicle.planet
+        v_rel = self._wind_free_air_velocity(x[:3], x[3:6])
+        altitude = max(float(np.linalg.norm(x[:3])) - planet.radius, 0.0)
+        speed = float(np.linalg.norm(v_rel))
+        q = 0.5 * float(self._atmosphere.density(altitude)) * speed * speed
+        mach = speed / self.axial_basis.speed_of_sound                   # the basis' nominal Mach
+        c_a = -float(self._aero.body_coefficients(max(speed, 1e-6), 0.0, 0.0, mach)[0])
+        return self.thrust_direction(quaternion), q * self._aero.reference_area / x[6], mach, c_a
 
     def liftoff_controls(self) -> dict[str, float]:
         q = self._liftoff.quaternion
@@ -556,5 +600,5 @@ class AscentGuidanceProblem(AscentFlightAdapter):
 
 
 __all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
-           "AIR_DENSITY", "NEAR_Q_FACTOR", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "AIR_DENSITY", "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

@@ -51,7 +51,7 @@ import numpy as np
 from ps_guidance.models.airdata import AIR_DATA_READINGS
 from ps_guidance.solve import SolveStatus
 
-from .estimation import AirDensityEstimator, ThrustScaleEstimator
+from .estimation import AirDensityEstimator, AxialForceEstimator, ThrustScaleEstimator
 from .horizon import GuidanceProblem
 from .plan import ActivePlan
 from .types import IDENTITY_QUATERNION, Command, CommandStatus, MeasuredState, PlanSnapshot
@@ -102,6 +102,13 @@ class EngineConfig:
         on q, from the measured states' air-data readings (:class:`AirDensityEstimator`; states without
         readings keep the density estimate and reset the wind factor) and fly them in the NLP (runtime
         parameters) and the predictions.
+    estimate_axial_force : estimate the guidance model's axial force coefficient error δC_A(M), jointly with
+        the thrust scale, from pairs of measured states in the air (:class:`AxialForceEstimator`), and fly it in
+        the NLP (runtime parameters) and the predictions; only for adapters whose NLP carries the correction
+        (``problem.axial_correction``).
+    axial_prior : the estimate's prior mean (one coefficient per knot of the adapter's Mach basis; e.g. the
+        previous flight's estimate, ``fly --axial-prior``), also flown from lift-off; None: the guidance's own
+        model (0).
     deadline_clock : what the budget is measured in: ``"wall"`` (flight: the guidance computer's own
         core) or ``"thread_cpu"`` (the re-plan thread's CPU time: emulates that dedicated core on a shared
         bench machine, where other jobs make wall time 2–4× the CPU time; benches say which they used).
@@ -132,6 +139,8 @@ class EngineConfig:
     post_solve_reserve_fraction: float = 0.0
     estimate_thrust_scale: bool = False
     estimate_air_density: bool = False
+    estimate_axial_force: bool = False
+    axial_prior: tuple | None = None
     deadline_clock: str = "wall"
     recover_after_failure: bool = True
     recovery_switch_fraction: float | None = None
@@ -173,6 +182,12 @@ class GuidanceEngine:
         self._cpu_started = time.process_time()
         self.thrust_estimator = ThrustScaleEstimator()
         self.air_estimator = AirDensityEstimator()
+        basis = getattr(problem, "axial_basis", None)
+        self.axial_estimator = None
+        if config.estimate_axial_force and problem.axial_correction and basis is not None:
+            self.axial_estimator = AxialForceEstimator(basis, prior_corrections=config.axial_prior)
+            if config.axial_prior is not None:
+                problem.set_axial_correction(self.axial_estimator.corrections)
         self._last_measured: MeasuredState | None = None
         self._recovering = False          # the last re-solve failed: the next one runs on the recovery instance
         if config.deadline_clock not in ("wall", "thread_cpu"):
@@ -229,10 +244,13 @@ class GuidanceEngine:
             reason = state.invalid_reason()
             if reason is not None:
                 return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
+            last, self._last_measured = self._last_measured, state
             if self.config.estimate_thrust_scale:
-                self._update_thrust_estimate(state)
+                self._update_thrust_estimate(last, state)
             if self.config.estimate_air_density:
                 self._update_air_estimate(state)
+            if self.axial_estimator is not None:
+                self._update_axial_estimate(last, state)
             t_start = state.time + self.config.latency_s
             adapter = self.problem
             if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
@@ -433,12 +451,11 @@ class GuidanceEngine:
         k4 = f(t + h - LEFT_LIMIT_S, x + h * k3)
         return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    def _update_thrust_estimate(self, state: MeasuredState) -> None:
+    def _update_thrust_estimate(self, last: MeasuredState | None, state: MeasuredState) -> None:
         """One sample of :class:`ThrustScaleEstimator` from the previous measured state to ``state``: the
         guidance model (at the current scale) is flown with the commands flown in between, and its thrust
         velocity increment is accumulated with the same RK4 weights; the new scale goes into the model
         (``problem.thrust_model_scale``) used by the delay, cutoff and fallback predictions."""
-        last, self._last_measured = self._last_measured, state
         estimator, adapter = self.thrust_estimator, self.problem
         if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
             return
@@ -447,18 +464,8 @@ class GuidanceEngine:
             return
         if self.command_at(t).thrust <= 0.0 and self.command_at(state.time).thrust <= 0.0:
             return                                   # coasting (or cut off) at both ends: nothing to learn
-        # the commands jump where the plan computed from ``last`` took over (t_last + latency): RK4 steps
-        # end there, or the jump inside a step biases the prediction by ~1 % of a step's thrust increment
-        plan = self._active[0]
-        jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
-        jumps |= set(self.flown_switches())        # ignitions and cut-offs inside the interval, too
-        breaks = [t] + sorted(j for j in jumps if t < j < state.time) + [state.time]
-        edges = []
-        for a, b in zip(breaks[:-1], breaks[1:]):
-            n = max(1, int(math.ceil((b - a) / estimator.step_s)))
-            edges += [(a + (b - a) * k / n, (b - a) / n) for k in range(n)]
         thrust_dv = np.zeros(3)
-        for t, h in edges:
+        for t, h in self._interval_steps(t, state.time, estimator.step_s):
             stages, slopes = [], []
             for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
                 xs = x if not slopes else x + dt * h * slopes[-1]
@@ -474,6 +481,59 @@ class GuidanceEngine:
                 return
         residual = np.asarray(state.velocity) - x[3:6]
         adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
+
+    def _interval_steps(self, t0: float, t1: float, step_s: float) -> list[tuple[float, float]]:
+        """(start, length) of the RK4 steps of a prediction over [t0, t1] under the commands flown. Why steps end
+        on the jumps: the commands jump where the plan computed from the previous state took over (its t_start)
+        and at ignitions, cut-offs and throttle ends; a jump inside a step biases the prediction by ~1 % of a
+        step's thrust increment."""
+        plan = self._active[0]
+        jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
+        jumps |= set(self.flown_switches())
+        breaks = [t0] + sorted(j for j in jumps if t0 < j < t1) + [t1]
+        edges = []
+        for a, b in zip(breaks[:-1], breaks[1:]):
+            n = max(1, int(math.ceil((b - a) / step_s)))
+            edges += [(a + (b - a) * k / n, (b - a) / n) for k in range(n)]
+        return edges
+
+    def _update_axial_estimate(self, last: MeasuredState | None, state: MeasuredState) -> None:
+        """One sample of :class:`AxialForceEstimator` from the pair (``last``, ``state``): the guidance model
+        flown between them with the commands issued, integrating the thrust's, each Mach basis function's and
+        the model's own axial-force velocity increments (RK4 weights) beside the state; then the new correction
+        into the adapter (NLP parameters at the next configure, and the predictions)."""
+        estimator, adapter = self.axial_estimator, self.problem
+        if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
+            return
+        x = adapter.state_vector(last)
+        if max(adapter.dynamic_pressure(last.time, x) / adapter.air_q_factor,
+               adapter.dynamic_pressure(state.time, adapter.state_vector(state)) / adapter.air_q_factor) \
+                < estimator.min_q_pa:
+            return
+        if self.command_at(last.time).thrust <= 0.0 or self.command_at(state.time).thrust <= 0.0:
+            return                       # the joint fit's thrust profile assumes the engine burns throughout
+        basis = estimator.basis
+        thrust_dv, axial_dv, model_axial_dv = np.zeros(3), np.zeros((3, basis.size)), np.zeros(3)
+        for t, h in self._interval_steps(last.time, state.time, estimator.step_s):
+            slopes = []
+            for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
+                xs = x if not slopes else x + dt * h * slopes[-1]
+                ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
+                command = self.command_at(ts)
+                slopes.append(adapter.derivative(ts, xs, command.thrust, command.attitude))
+                body_x, qa_per_m, mach, c_a = adapter.axial_force_model(xs, command.attitude)
+                w = weight * h / 6.0
+                thrust_dv += w * adapter.thrust_acceleration(xs, command.thrust, command.attitude)
+                axial_dv -= w * qa_per_m * np.outer(body_x, basis.values(mach))
+                model_axial_dv -= w * qa_per_m * c_a * body_x
+            k1, k2, k3, k4 = slopes
+            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        residual = np.asarray(state.velocity) - x[3:6]
+        before = adapter.axial_corrections
+        corrections = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, adapter.air_q_factor,
+                                       adapter.thrust_model_scale, before)
+        if not np.array_equal(corrections, before):
+            adapter.set_axial_correction(corrections)
 
     def _update_air_estimate(self, state: MeasuredState) -> None:
         """The air-data reading of ``state`` (none: NaN) into :class:`AirDensityEstimator`, and its density

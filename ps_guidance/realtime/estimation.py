@@ -1,5 +1,6 @@
-"""Online estimation, inside guidance, of what it cannot know before flight: the delivered thrust, and the
-density of the air flown through (from air data, :class:`AirDensityEstimator` below).
+"""Online estimation, inside guidance, of what it cannot know before flight: the delivered thrust, the
+density of the air flown through (from air data, :class:`AirDensityEstimator` below), and the error of its
+own axial force coefficient as a function of Mach (:class:`AxialForceEstimator` below).
 
 The guidance model flies nominal thrust; the vehicle delivers ``s · T_cmd`` with s unknown (±2 % in the
 dispersed flights). Between two measured states the velocity the model predicts under the commands
@@ -131,4 +132,92 @@ class AirDensityEstimator:
         return self.scale
 
 
-__all__ = ["AirDensityEstimator", "ForgettingMean", "ThrustScaleEstimator"]
+class AxialForceEstimator:
+    """What the guidance's axial force coefficient misses, δC_A(M) = Σ c_k φ_k(M) on a Mach basis, estimated
+    jointly with the thrust scale s from the velocity residuals of pairs of measured states in the air.
+
+    Between two measured states the engine predicts the velocity under the commands it flew (its guidance model:
+    thrust scale s_used, the current correction c_used, the air-data density; no wind). Along the prediction it
+    integrates Δv_T = ∫ T_cmd X_body / m dt (the thrust's share), G_k = −∫ q A φ_k(M) X_body / m dt (what a unit
+    c_k adds), and W = −∫ q A C_A,used(M) X_body / m dt (the model's axial force). The truth's axial force is
+    κ q A C_A,true with κ the wind's effect on q from the air data (:attr:`AirDensityEstimator.q_factor`), so the
+    residual r = v_measured − v_predicted is, to first order,
+
+        r = (s − s_used) Δv_T + κ G (c − c_used) + (κ − 1) W,
+
+    a linear measurement z = r − (κ − 1) W + s_used Δv_T + κ G c_used = [Δv_T, κ G] θ of θ = (s, c).
+
+    Why joint: a 1 % thrust error looks like an 8 % C_A error at 15 kPa (docs/realtime.md); the two separate
+    only through their time profiles (T/m against q/m), which a joint fit over the whole ascent sees: the first
+    seconds, at low q, fix s, and the growing q then fixes C_A at each Mach as it is flown.
+
+    The prior (a Gaussian: the estimate is the posterior mean, solved in information form at every sample):
+    s ~ N(1, ``thrust_sigma``²); c_k ~ N(0, ``anchor_sigma``²) with first differences c_{k+1} − c_k ~ N(0,
+    ``step_sigma``²), a random walk along the knots: an unflown Mach range takes the value of the nearest flown
+    one (persistence), fading slowly to the guidance's own model far from it. Noise per velocity component:
+    ``velocity_sigma`` (navigation) at both ends, ``mass_sigma`` of the predicted increment (navigation mass),
+    ``model_sigma`` (what no parameter explains: normal force, angle of attack) — all 1σ. ``prior_corrections``
+    moves the prior's mean from the guidance's own model (0) to a previous estimate, e.g. the last flight's of
+    the same vehicle (:meth:`to_json`); the spreads stay.
+
+    Samples are taken where the model's q is at least ``min_q_pa`` at one end of the interval (below it the
+    aerodynamic share is lost in the noise), over at most ``max_interval_s``. The coefficients are clipped to
+    ``bounds`` (a plausibility guard: C_A stays positive).
+    """
+
+    def __init__(self, basis, *, thrust_sigma: float = 0.02, anchor_sigma: float = 0.5, step_sigma: float = 0.08,
+                 velocity_sigma: float = 0.02, mass_sigma: float = 1e-3, model_sigma: float = 0.01,
+                 min_q_pa: float = 500.0, max_interval_s: float = 5.0, step_s: float = 0.25,
+                 bounds: tuple[float, float] = (-0.45, 0.6), prior_corrections=None):
+        self.basis = basis
+        self.velocity_sigma, self.mass_sigma, self.model_sigma = velocity_sigma, mass_sigma, model_sigma
+        self.min_q_pa, self.max_interval_s, self.step_s, self.bounds = min_q_pa, max_interval_s, step_s, bounds
+        size = basis.size
+        difference = np.diff(np.eye(size), axis=0)            # (K − 1) × K first differences
+        prior = np.zeros((size + 1, size + 1))
+        prior[0, 0] = thrust_sigma ** -2
+        prior[1:, 1:] = np.eye(size) / anchor_sigma ** 2 + difference.T @ difference / step_sigma ** 2
+        mean = np.zeros(size) if prior_corrections is None else np.asarray(prior_corrections, dtype=float)
+        if mean.shape != (size,) or not np.all(np.isfinite(mean)):
+            raise ValueError(f"prior_corrections must be {size} finite numbers (one per knot of the Mach basis)")
+        self._information = prior
+        self._weighted = prior @ np.concatenate([[1.0], mean])
+        self.thrust_scale = 1.0
+        self.prior_corrections = mean
+        self.corrections = np.clip(mean, *bounds)
+        self.samples = 0
+
+    def update(self, residual: np.ndarray, thrust_dv: np.ndarray, axial_dv: np.ndarray, model_axial_dv: np.ndarray,
+               q_factor: float, thrust_used: float, corrections_used: np.ndarray) -> np.ndarray:
+        """One interval (see the class docstring): ``residual`` r (3,), ``thrust_dv`` Δv_T (3,), ``axial_dv`` G
+        (3, K), ``model_axial_dv`` W (3,), ``q_factor`` κ, and the model's ``thrust_used`` and
+        ``corrections_used``. Returns the corrections (unchanged when the sample is not finite)."""
+        kappa = float(q_factor) if math.isfinite(q_factor) and q_factor > 0.0 else 1.0
+        regressors = np.column_stack([thrust_dv, kappa * axial_dv])
+        if not (np.all(np.isfinite(residual)) and np.all(np.isfinite(regressors)) and np.all(np.isfinite(model_axial_dv))):
+            return self.corrections
+        z = (residual - (kappa - 1.0) * model_axial_dv + thrust_used * thrust_dv
+             + kappa * axial_dv @ np.asarray(corrections_used, dtype=float))
+        increment = float(np.linalg.norm(thrust_dv + model_axial_dv))
+        variance = 2.0 * self.velocity_sigma ** 2 + (self.mass_sigma * increment) ** 2 + self.model_sigma ** 2
+        self._information += regressors.T @ regressors / variance
+        self._weighted += regressors.T @ z / variance
+        theta = np.linalg.solve(self._information, self._weighted)
+        self.samples += 1
+        self.thrust_scale = float(theta[0])
+        self.corrections = np.clip(theta[1:], *self.bounds)
+        return self.corrections
+
+    def axial_correction(self, mach: float) -> float:
+        """δC_A at nominal Mach ``mach`` of the current estimate."""
+        return float(self.basis.evaluate(self.corrections.tolist(), float(mach)))
+
+    def to_json(self) -> dict:
+        """The estimate as data (``fly --json``; ``fly --axial-prior`` reads ``corrections`` back)."""
+        return {"samples": self.samples, "thrust_scale": self.thrust_scale,
+                "knots_nominal_mach": [round(float(m), 6) for m in self.basis.knots_mach],
+                "corrections": [float(c) for c in self.corrections],
+                "prior_corrections": [float(c) for c in self.prior_corrections]}
+
+
+__all__ = ["AirDensityEstimator", "AxialForceEstimator", "ForgettingMean", "ThrustScaleEstimator"]

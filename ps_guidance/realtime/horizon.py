@@ -195,6 +195,14 @@ class GuidanceProblem:
         (:class:`~.estimation.AirDensityEstimator`)."""
         self.air_density_scale, self.air_q_factor = float(density_scale), float(q_factor)
 
+    axial_correction: bool = False
+    """True when the NLP and the predictions fly an in-flight axial-force correction (:meth:`set_axial_correction`,
+    :meth:`axial_force_model`; the ascent adapters)."""
+
+    def set_axial_correction(self, corrections) -> None:
+        """Fly the NLP and predictions with the axial force coefficient corrected by these basis coefficients."""
+        raise NotImplementedError
+
     def cutoff_function(self, t: float, x: np.ndarray) -> float:
         """Negative before the target condition, >= 0 once it is reached (terminal cutoff)."""
         raise NotImplementedError

@@ -433,6 +433,12 @@ def main(args: list[str] | None = None) -> int:
                 values["air_density_scale"] = f"{self.engine.problem.air_density_scale:.5f}"
                 values["air_q_factor"] = f"{self.engine.problem.air_q_factor:.5f}"
                 values["air_data_samples"] = self.engine.air_estimator.samples
+            axial = getattr(self.engine, "axial_estimator", None)
+            if axial is not None:                       # the axial-force estimate (δC_A at a few Mach numbers)
+                values["axial_samples"] = axial.samples
+                values["axial_thrust_scale"] = f"{axial.thrust_scale:.5f}"
+                for mach in (0.8, 1.2, 2.0, 4.0):
+                    values[f"axial_dCA_M{mach:g}"] = f"{axial.axial_correction(mach):+.4f}"
             status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
             array.status = [status]
             self.diagnostics_pub.publish(array)
