@@ -1,7 +1,7 @@
 """Bench of the Yan (2006) scenarios (docs/yan.md). Prints medians, ratios and the machine load.
 
     OPENBLAS_NUM_THREADS=1 python bench/bench_yan.py [pendulum] [slew] [law] [--starts 200] [--cold-every 20]
-        [--no-backward] [--shift S] [--no-polish-flown] [--png FILE] [--json FILE]
+        [--no-backward] [--shift S] [--no-polish-flown] [--no-polish-retry] [--png FILE] [--json FILE]
 
 * pendulum: Table 2.3 node sweep 16/24/32 — outer warm/cold re-solve and inner QP (DAQP and our active set)
   medians from the nominal closed loop, beside Yan's column; targets outer warm ≤ 20 ms, inner ≤ 2 ms (32).
@@ -11,7 +11,9 @@
   (``BranchPool``, stepped forward only), each judged against the best of the others (and, an extra row,
   against the best of all kinds); ``--png`` draws the slew-time curve. ``--shift`` moves the whole grid
   later by that many seconds (docs/yan.md: "bench + 14.38 s", half a step). The pool polishes its flown
-  plan to tolerance (``BranchPool(polish_flown=True)``); ``--no-polish-flown`` measures the pool without it.
+  plan to tolerance (``BranchPool(polish_flown=True)``), with a second attempt under other barrier settings
+  when the first fails; ``--no-polish-flown`` measures the pool without the polish, ``--no-polish-retry``
+  without the second attempt.
   The bench prints the envelope test beside the solver's own test (KKT to tolerance) before and after that
   polish. Targets: warm ≤ 150 ms median, cold ≤ 3 s, ≥ 99 % optimal.
 * law: PS control law vs Riccati (30 points), speed ratio.
@@ -95,7 +97,7 @@ def plot_slew_times(sweep, path: str) -> None:
 
 
 def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, yan_steps: int = 100,
-               shift_s: float = 0.0, polish_flown: bool = True) -> dict:
+               shift_s: float = 0.0, polish_flown: bool = True, polish_retry: bool = True) -> dict:
     """Yan's benchmark on his 32-point NLP, then the real-time study on the segmented NLP."""
     from ps_guidance.yan.slew_study import RealTimeSlew, SlewStudy, orbit_start_times, real_time_sweep, slew_time
     study = SlewStudy(32)
@@ -105,14 +107,19 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
           f"{optimum['iterations']} it; switching agreement {optimum['switching_sign_agreement_saturated']}")
     realtime = RealTimeSlew()
     cold_solution, cold_info = realtime.cold(optimum["start_s"])
+    cut = cold_solution is None
+    if cut:
+        # the 3-s wall budget ran out on a loaded machine: the Yan-spacing chain still needs its seed, so it
+        # comes from the same multi-start with iteration caps only (the sweep's seeds are capped the same way)
+        cold_solution = realtime.cold(optimum["start_s"], budget_s=None)[0]
     print(f"  segmented NLP ({realtime.mesh.describe()}): build {realtime.solver.build_time_s:.2f} s; cold "
-          f"multi-start at t0* {slew_time(cold_solution):.2f} s in {cold_info['wall_s']:.2f} s "
-          f"({cold_info['iterations']} it)")
+          f"multi-start at t0* {'none converged within the 3-s wall budget (load); capped-only: ' if cut else ''}"
+          f"{slew_time(cold_solution):.2f} s in {cold_info['wall_s']:.2f} s ({cold_info['iterations']} it)")
     chain = yan_spacing_chain(realtime, cold_solution, optimum["start_s"], yan_steps)
     times = orbit_start_times(starts, first=optimum["start_s"] + shift_s)
     started = time.time()
     sweep = real_time_sweep(times, realtime, cold_every=cold_every, backward=backward,
-                            pool_options={"polish_flown": polish_flown},
+                            pool_options={"polish_flown": polish_flown, "polish_flown_retry": polish_retry},
                             progress=lambda text: print(f"    {text} ({time.time() - started:.0f} s, load {load()})",
                                                         flush=True))
     summary = sweep.summary()
@@ -182,6 +189,12 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
               f"{1e3 * polish['polish_cpu_p90_s']:.0f} ms, {polish['polish_iterations_median']:.0f} it median "
               f"({polish['polish_iterations_p90']:.0f} p90), {100 * polish['cpu_share']:.1f} % of the steps' CPU; "
               f"largest slew-time change {100 * polish['slew_change_max_rel']:.4f} %")
+        for number, figures in polish["by_attempt"].items():
+            fails = ", ".join(f"{k} {v}" for k, v in sorted(figures["failed_statuses"].items())) or "none"
+            print(f"    polish attempt {number} ({'flown_polish_options' if number == 1 else 'retry'}): ran "
+                  f"{figures['ran']}, accepted {figures['accepted']}, failed: {fails}; CPU median "
+                  f"{1e3 * figures['cpu_median_s']:.0f} ms, max {1e3 * figures['cpu_max_s']:.0f} ms, "
+                  f"{figures['iterations_median']:.0f} it median")
     warm = summary["warm-forward"]
     print(f"  targets: warm median {1e3 * warm['solve_time_median_s']:.0f} ms <= 150 ms: "
           f"{warm['solve_time_median_s'] <= 0.15} (x{YAN_SLEW['warm_mean_s'] / warm['solve_time_mean_s']:.1f} "
@@ -254,6 +267,8 @@ def main() -> None:
     parser.add_argument("--shift", type=float, default=0.0, help="slew: move the start-time grid later by S s")
     parser.add_argument("--no-polish-flown", action="store_true",
                         help="slew: the branch pool without the tolerance polish of its flown plan")
+    parser.add_argument("--no-polish-retry", action="store_true",
+                        help="slew: the flown-plan polish without its second attempt")
     parser.add_argument("--json", metavar="FILE", default=None)
     args = parser.parse_args()
     out = {"load_start": load()}
@@ -263,7 +278,7 @@ def main() -> None:
         out["law"] = bench_law()
     if "slew" in args.parts:
         out["slew"] = bench_slew(args.starts, args.cold_every, not args.no_backward, args.png, args.yan_steps,
-                                 args.shift, not args.no_polish_flown)
+                                 args.shift, not args.no_polish_flown, not args.no_polish_retry)
     out["load_end"] = load()
     if args.json:
         with open(args.json, "w") as handle:

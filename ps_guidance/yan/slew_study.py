@@ -163,27 +163,48 @@ class SweepResult:
         """The branch pool's tolerance polish of its flown plans (``pool_steps``), None without a pool:
         ``kkt_before_fraction`` / ``kkt_after_fraction``, the fraction of start times whose planned / flown
         plan ended SOLVED (the solver's own test; a step without a plan counts as not); ``attempted`` (planned
-        plan not SOLVED), ``polished``, ``failed`` and the failed polishes' statuses; polish CPU median/p90
-        and iterations over the attempted ones; ``cpu_share``: the polishes' CPU over the steps' CPU (sum);
-        ``slew_change_max_rel``: the largest |polished − planned| / planned slew time among flown polishes."""
+        plan not SOLVED), ``polished``, ``failed`` and the failed polishes' last statuses (with IPOPT's
+        return status where recorded); polish CPU median/p90 and iterations over the attempted ones (both
+        attempts together); ``cpu_share``: the polishes' CPU over the steps' CPU (sum);
+        ``slew_change_max_rel``: the largest |polished − planned| / planned slew time among flown polishes;
+        ``by_attempt``: per attempt (1: :func:`flown_polish_options`, 2: the retry), how many ran, were
+        accepted, their failures (``status (return_status)``), CPU median and max."""
         steps = [s for s in self.pool_steps if "planned_status" in s]
         if not steps:
             return None
         n = len(steps)
         attempted = [s for s in steps if s["polish_attempted"]]
         polished = [s for s in attempted if s["polished"]]
+
+        def reason(status, return_status):
+            text = status if status != "SOLVED" else "SOLVED but longer"
+            return f"{text} ({return_status})" if return_status else text
+
         failed: dict[str, int] = {}
         for s in attempted:
             if not s["polished"]:
-                reason = s["polish_status"] if s["polish_status"] != "SOLVED" else "SOLVED but longer"
-                failed[reason] = failed.get(reason, 0) + 1
+                key = reason(s["polish_status"], s.get("polish_return_status"))
+                failed[key] = failed.get(key, 0) + 1
+        by_attempt = {}
+        for number in (1, 2):
+            runs = [s["polish_attempts"][number - 1] for s in attempted if len(s.get("polish_attempts", [])) >= number]
+            fails: dict[str, int] = {}
+            for a in runs:
+                if not a["accepted"]:
+                    key = reason(a["status"], a["return_status"])
+                    fails[key] = fails.get(key, 0) + 1
+            cpu_a = np.array([a["cpu_s"] for a in runs]) if runs else np.zeros(1)
+            by_attempt[number] = {"ran": len(runs), "accepted": sum(a["accepted"] for a in runs),
+                                  "failed_statuses": fails, "cpu_median_s": float(np.median(cpu_a)),
+                                  "cpu_max_s": float(np.max(cpu_a)),
+                                  "iterations_median": float(np.median([a["iterations"] for a in runs])) if runs else 0.0}
         cpu = np.array([s["polish_cpu_s"] for s in attempted]) if attempted else np.zeros(1)
         its = np.array([s["polish_iterations"] for s in attempted]) if attempted else np.zeros(1)
         change = [abs(s["polish_slew_change_s"]) / s["planned_slew_time_s"] for s in polished]
         return {"steps": n, "kkt_before_fraction": sum(s["planned_status"] == "SOLVED" for s in steps) / n,
                 "kkt_after_fraction": sum(s["flown_status"] == "SOLVED" for s in steps) / n,
                 "attempted": len(attempted), "polished": len(polished), "failed": len(attempted) - len(polished),
-                "failed_statuses": failed,
+                "failed_statuses": failed, "by_attempt": by_attempt,
                 "polish_cpu_median_s": float(np.median(cpu)), "polish_cpu_p90_s": float(np.percentile(cpu, 90)),
                 "polish_iterations_median": float(np.median(its)), "polish_iterations_p90": float(np.percentile(its, 90)),
                 "cpu_share": float(sum(s["polish_cpu_s"] for s in steps) / max(sum(s["cpu_s"] for s in steps), 1e-12)),
@@ -355,6 +376,14 @@ def flown_polish_options() -> WarmStartOptions:
     return WarmStartOptions(mu_init=1e-8, push=1e-9, tol=1e-6, ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0})
 
 
+def flown_polish_retry_options() -> WarmStartOptions:
+    """The second attempt of the tolerance polish, used only when the first (:func:`flown_polish_options`)
+    failed: from the same unpolished plan, with the acceptable exit still off and tol 1e-6, but a larger
+    barrier and pushes (RETRY_SETTING) so that IPOPT has room to take its steps where mu_init 1e-8 / pushes
+    1e-9 ended in an error exit or at the cap (docs/yan.md §2, session 10)."""
+    return WarmStartOptions(mu_init=1e-6, push=1e-6, tol=1e-6, ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0})
+
+
 def slew_time(solution: Solution) -> float:
     """tf − t0 of a converged solution, NaN otherwise."""
     if not solution.success:
@@ -457,8 +486,10 @@ class BranchPool:
       optimality exit). Unless it already ended SOLVED, it is re-solved once more, warm from its own primal
       and dual, with that exit disabled (:func:`flown_polish_options`, cap ``polish_flown_max_iter``). The
       polished plan is flown if it ended SOLVED and its slew time is not longer than the unpolished one's by
-      more than ``polish_flown_slack`` (relative); otherwise the unpolished plan is flown and the failed
-      polish is recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
+      more than ``polish_flown_slack`` (relative). If that first attempt is not accepted, a second one
+      (``polish_flown_retry``, on by default: :func:`flown_polish_retry_options`, cap
+      ``polish_flown_retry_max_iter``) re-solves the same unpolished plan with a larger barrier, under the
+      same rule; if neither is accepted the unpolished plan is flown and both attempts are recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
       default (``polish_feeds_back=False``) the pool's branches and library keep the unpolished plan, so the
       pool's search is exactly the one without the polish and only the flown plan changes;
       ``polish_feeds_back=True`` puts the polished plan in their place.
@@ -477,7 +508,8 @@ class BranchPool:
                  same_branch_tolerance: float = 2e-3, same_branch_dipole_rms: float | None = 0.25,
                  explore_budget_s: float | None = None, chain: bool = False, chain_max_iter: int = 500,
                  cold_at_flown: bool = False, polish_flown: bool = True, polish_flown_max_iter: int = 200,
-                 polish_flown_slack: float = 1e-5, polish_feeds_back: bool = False):
+                 polish_flown_slack: float = 1e-5, polish_feeds_back: bool = False, polish_flown_retry: bool = True,
+                 polish_flown_retry_max_iter: int = 300):
         self.realtime = realtime
         self.size = size
         self.refresh_per_step = refresh_per_step
@@ -502,6 +534,10 @@ class BranchPool:
         self.polish_flown_slack, self.polish_feeds_back = polish_flown_slack, polish_feeds_back
         self.flown_polisher = (Solver(realtime.transcribed, real_time_solver_options(), flown_polish_options())
                                if polish_flown else None)
+        # its second attempt, only after a failed first one: a fourth instance (flown_polish_retry_options)
+        self.polish_flown_retry_max_iter = polish_flown_retry_max_iter
+        self.flown_retry_polisher = (Solver(realtime.transcribed, real_time_solver_options(), flown_polish_retry_options())
+                                     if polish_flown and polish_flown_retry else None)
         self.plans: list[Solution] = []          # distinct branches, the leader first
         self.misses: dict[int, int] = {}         # id(plan) -> consecutive failed re-solves
         self.library: list[tuple[float, Solution]] = []   # (start time, flown plan) of earlier steps
@@ -569,24 +605,46 @@ class BranchPool:
 
     def _polish_to_tolerance(self, t0: float, planned: Solution) -> tuple[Solution, dict]:
         """The flown plan and the polish's record: ``attempted`` (False when the plan already ended SOLVED or
-        the option is off), ``polished`` (the polished plan is the one flown), ``status``/``iterations``/
-        ``cpu_s``/``wall_s`` of the polish and ``slew_change_s`` (polished minus planned slew time)."""
-        record = {"attempted": False, "polished": False, "status": None, "iterations": 0, "cpu_s": 0.0,
-                  "wall_s": 0.0, "slew_change_s": 0.0}
+        the option is off), ``polished`` (the polished plan is the one flown), ``attempt`` (1 or 2: which
+        attempt gave it; None if none did), ``attempts`` (one record per attempt made: ``status``,
+        ``return_status`` (IPOPT's own string), ``iterations``, ``cpu_s``, ``wall_s``, ``slew_change_s``,
+        ``accepted``), and over them: ``status``/``return_status`` of the last attempt, ``iterations``/
+        ``cpu_s``/``wall_s`` summed, ``slew_change_s`` of the last attempt (polished minus planned slew
+        time). The second attempt (:func:`flown_polish_retry_options`, cap ``polish_flown_retry_max_iter``)
+        starts from the same unpolished plan and runs only when the first is not accepted."""
+        record = {"attempted": False, "polished": False, "attempt": None, "attempts": [], "status": None,
+                  "return_status": None, "iterations": 0, "cpu_s": 0.0, "wall_s": 0.0, "slew_change_s": 0.0}
         if self.flown_polisher is None or planned.status is SolveStatus.SOLVED:
             return planned, record
-        set_slew_window(self.flown_polisher, t0)
-        started = time.process_time()
-        polished = self.flown_polisher.solve(planned, warm=True, max_iter=self.polish_flown_max_iter, costates=False)
-        cpu = time.process_time() - started
-        change = slew_time(polished) - slew_time(planned)          # NaN when the polish did not converge
-        # Only a KKT point counts, and it must not cost slew time: a polish that slid to a longer
-        # neighbouring minimum is not the plan the pool chose.
-        accepted = polished.status is SolveStatus.SOLVED and change <= self.polish_flown_slack * slew_time(planned)
-        record.update(attempted=True, polished=bool(accepted), status=polished.status.value,
-                      iterations=polished.iterations, cpu_s=cpu, wall_s=polished.solve_time_s,
-                      slew_change_s=float(change))
-        return (polished if accepted else planned), record
+        flown = planned
+        tries = [(self.flown_polisher, self.polish_flown_max_iter)]
+        if self.flown_retry_polisher is not None:
+            tries.append((self.flown_retry_polisher, self.polish_flown_retry_max_iter))
+        for number, (solver, cap) in enumerate(tries, start=1):
+            set_slew_window(solver, t0)
+            started = time.process_time()
+            polished = solver.solve(planned, warm=True, max_iter=cap, costates=False)
+            cpu = time.process_time() - started
+            change = slew_time(polished) - slew_time(planned)          # NaN when the polish did not converge
+            # Only a KKT point counts, and it must not cost slew time: a polish that slid to a longer
+            # neighbouring minimum is not the plan the pool chose.
+            accepted = bool(polished.status is SolveStatus.SOLVED
+                            and change <= self.polish_flown_slack * slew_time(planned))
+            record["attempts"].append({"status": polished.status.value, "return_status": polished.return_status,
+                                       "iterations": polished.iterations, "cpu_s": cpu,
+                                       "wall_s": polished.solve_time_s, "slew_change_s": float(change),
+                                       "accepted": accepted})
+            if accepted:
+                flown = polished
+                record["attempt"] = number
+                break
+        last = record["attempts"][-1]
+        record.update(attempted=True, polished=record["attempt"] is not None, status=last["status"],
+                      return_status=last["return_status"], slew_change_s=last["slew_change_s"],
+                      iterations=sum(a["iterations"] for a in record["attempts"]),
+                      cpu_s=sum(a["cpu_s"] for a in record["attempts"]),
+                      wall_s=sum(a["wall_s"] for a in record["attempts"]))
+        return flown, record
 
     def _explorer(self, t0: float):
         """The next explorer of the cycle that has a seed: (label, kind, seed, cap) or None."""
@@ -793,7 +851,12 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
                                       "polish_status": polish.get("status"),
                                       "polish_iterations": int(polish.get("iterations", 0)),
                                       "polish_cpu_s": float(polish.get("cpu_s", 0.0)),
-                                      "polish_slew_change_s": float(polish.get("slew_change_s", 0.0))})
+                                      "polish_slew_change_s": float(polish.get("slew_change_s", 0.0)),
+                                      "polish_return_status": polish.get("return_status"),
+                                      "polish_attempt": polish.get("attempt"),
+                                      "polish_attempts": [{k: a[k] for k in ("status", "return_status", "iterations",
+                                                                             "cpu_s", "accepted")}
+                                                          for a in polish.get("attempts", [])]})
             if progress and (i + 1) % 50 == 0:
                 progress(f"warm-pool {i + 1}/{n} ({info['branches']} branches)")
     if backward:
@@ -805,5 +868,6 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
            "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
-           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "COLD_DURATIONS_S", "BranchPool",
+           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "flown_polish_retry_options",
+           "COLD_DURATIONS_S", "BranchPool",
            "set_slew_window"]

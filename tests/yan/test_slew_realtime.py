@@ -214,6 +214,8 @@ def test_flown_plan_polish_turns_an_acceptable_plan_into_a_kkt_point(realtime, c
     assert plan.max_violation < 1e-6
     assert 0 < polish["iterations"] <= pool.polish_flown_max_iter
     assert [s[0] for s in info["solves"]] == ["track", "flown polish"]
+    # the first attempt was enough: the second is not run
+    assert polish["attempt"] == 1 and len(polish["attempts"]) == 1 and polish["return_status"] == "Solve_Succeeded"
     # by default the pool keeps searching from the unpolished plan (its history is the one without the polish)
     assert pool.plans[0] is planned and pool.library[-1][1] is planned
 
@@ -230,14 +232,48 @@ def test_flown_plan_polish_feeds_back_when_asked(realtime, cold_at_optimum):
 
 def test_failed_flown_plan_polish_falls_back_to_the_unpolished_plan(realtime, cold_at_optimum):
     seed, _ = cold_at_optimum
-    # a cap of 0 iterations: the polish stops before its first step (MAX_ITER), so it cannot converge
-    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=0)
+    # caps of 0 iterations on both attempts: each stops before its first step (MAX_ITER), so neither converges
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=0,
+                      polish_flown_retry_max_iter=0)
     pool.add(seed)
     plan, info = pool.step(POLISH_START)
     polish = info["flown_polish"]
     assert polish["attempted"] and not polish["polished"] and polish["status"] == "MAX_ITER"
+    assert polish["attempt"] is None and [a["status"] for a in polish["attempts"]] == ["MAX_ITER", "MAX_ITER"]
+    # IPOPT's own string is kept: the per-solve cap is the solver's iteration callback, so IPOPT reports a
+    # user stop and the status maps it to MAX_ITER
+    assert polish["return_status"] == "User_Requested_Stop"
+    assert not any(a["accepted"] for a in polish["attempts"])
     assert plan is info["planned"] and plan.status is SolveStatus.ACCEPTABLE
     assert math.isnan(polish["slew_change_s"])
+
+
+def test_second_polish_attempt_recovers_a_failed_first_attempt(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    # a cap of 1 iteration forces the first attempt to fail (it needs more, measured); the retry, from the
+    # same unpolished plan with its own settings and cap, must end SOLVED and is the plan flown
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1)
+    pool.add(seed)
+    plan, info = pool.step(POLISH_START)
+    planned, polish = info["planned"], info["flown_polish"]
+    assert planned.status is SolveStatus.ACCEPTABLE
+    first, second = polish["attempts"]
+    assert first["status"] == "MAX_ITER" and first["return_status"] == "User_Requested_Stop"
+    assert first["iterations"] == 1 and not first["accepted"]
+    assert second["accepted"] and second["status"] == "SOLVED" and second["return_status"] == "Solve_Succeeded"
+    assert polish["polished"] and polish["attempt"] == 2 and polish["status"] == "SOLVED"
+    assert 0 < second["iterations"] <= pool.polish_flown_retry_max_iter
+    assert polish["iterations"] == first["iterations"] + second["iterations"]
+    assert plan is not planned and plan.status is SolveStatus.SOLVED and plan.max_violation < 1e-6
+    assert slew_time(plan) <= slew_time(planned) * (1 + pool.polish_flown_slack)
+    # the history is still the unpolished plan's
+    assert pool.plans[0] is planned and pool.library[-1][1] is planned
+    # without the retry the same forced failure is flown unpolished
+    off = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1, polish_flown_retry=False)
+    off.add(seed)
+    plan_off, info_off = off.step(POLISH_START)
+    assert off.flown_retry_polisher is None and len(info_off["flown_polish"]["attempts"]) == 1
+    assert plan_off is info_off["planned"] and not info_off["flown_polish"]["polished"]
 
 
 def test_flown_plan_polish_is_skipped_without_the_option_or_when_already_solved(realtime, cold_at_optimum):
@@ -253,21 +289,39 @@ def test_flown_plan_polish_is_skipped_without_the_option_or_when_already_solved(
 
 
 def test_sweep_reports_kkt_before_and_after_the_flown_plan_polish():
-    def step(start, planned, flown, attempted, polished, status, cpu):
+    def attempt(status, return_status, cpu):
+        return {"status": status, "return_status": return_status, "iterations": 10, "cpu_s": cpu,
+                "accepted": status == "SOLVED"}
+
+    def step(start, planned, flown, attempted, polished, status, cpu, attempts=()):
         return {"start_s": start, "cpu_s": 1.0, "planned_status": planned, "planned_slew_time_s": 250.0,
                 "flown_status": flown, "polish_attempted": attempted, "polished": polished, "polish_status": status,
-                "polish_iterations": 10 if attempted else 0, "polish_cpu_s": cpu,
-                "polish_slew_change_s": -0.025 if polished else math.nan}
-    sweep = SweepResult(np.array([0.0, 10.0, 20.0, 30.0]))
+                "polish_iterations": 10 * len(attempts), "polish_cpu_s": cpu,
+                "polish_slew_change_s": -0.025 if polished else math.nan,
+                "polish_return_status": attempts[-1]["return_status"] if attempts else None,
+                "polish_attempt": next((k + 1 for k, a in enumerate(attempts) if a["accepted"]), None),
+                "polish_attempts": list(attempts)}
+    sweep = SweepResult(np.array([0.0, 10.0, 20.0, 30.0, 40.0]))
     sweep.pool_steps += [step(0.0, "SOLVED", "SOLVED", False, False, None, 0.0),
-                         step(10.0, "ACCEPTABLE", "SOLVED", True, True, "SOLVED", 0.2),
-                         step(20.0, "ACCEPTABLE", "ACCEPTABLE", True, False, "MAX_ITER", 0.4),
-                         step(30.0, "NONE", "NONE", False, False, None, 0.0)]
+                         step(10.0, "ACCEPTABLE", "SOLVED", True, True, "SOLVED", 0.2,
+                              [attempt("SOLVED", "Solve_Succeeded", 0.2)]),
+                         step(20.0, "ACCEPTABLE", "ACCEPTABLE", True, False, "MAX_ITER", 0.4,
+                              [attempt("FAILED", "Error_In_Step_Computation", 0.1),
+                               attempt("MAX_ITER", "Maximum_Iterations_Exceeded", 0.3)]),
+                         step(30.0, "NONE", "NONE", False, False, None, 0.0),
+                         step(40.0, "ACCEPTABLE", "SOLVED", True, True, "SOLVED", 0.5,
+                              [attempt("MAX_ITER", "Maximum_Iterations_Exceeded", 0.2),
+                               attempt("SOLVED", "Solve_Succeeded", 0.3)])]
     figures = sweep.summary()["flown_polish"]
-    assert figures["kkt_before_fraction"] == 0.25 and figures["kkt_after_fraction"] == 0.5
-    assert (figures["attempted"], figures["polished"], figures["failed"]) == (2, 1, 1)
-    assert figures["failed_statuses"] == {"MAX_ITER": 1}
-    assert figures["polish_cpu_median_s"] == pytest.approx(0.3)
-    assert figures["cpu_share"] == pytest.approx(0.6 / 4.0)
+    assert figures["kkt_before_fraction"] == 0.2 and figures["kkt_after_fraction"] == 0.6
+    assert (figures["attempted"], figures["polished"], figures["failed"]) == (3, 2, 1)
+    assert figures["failed_statuses"] == {"MAX_ITER (Maximum_Iterations_Exceeded)": 1}
+    first, second = figures["by_attempt"][1], figures["by_attempt"][2]
+    assert (first["ran"], first["accepted"], second["ran"], second["accepted"]) == (3, 1, 2, 1)
+    assert first["failed_statuses"] == {"FAILED (Error_In_Step_Computation)": 1, "MAX_ITER (Maximum_Iterations_Exceeded)": 1}
+    assert second["failed_statuses"] == {"MAX_ITER (Maximum_Iterations_Exceeded)": 1}
+    assert second["cpu_median_s"] == pytest.approx(0.3) and first["cpu_max_s"] == pytest.approx(0.2)
+    assert figures["polish_cpu_median_s"] == pytest.approx(0.4)
+    assert figures["cpu_share"] == pytest.approx(1.1 / 5.0)
     assert figures["slew_change_max_rel"] == pytest.approx(1e-4)
     assert SweepResult(np.array([0.0])).flown_polish_summary() is None
