@@ -378,9 +378,14 @@ def flown_polish_options() -> WarmStartOptions:
 
 def flown_polish_retry_options() -> WarmStartOptions:
     """The second attempt of the tolerance polish, used only when the first (:func:`flown_polish_options`)
-    failed: from the same unpolished plan, with the acceptable exit still off and tol 1e-6, but a larger
-    barrier and pushes (RETRY_SETTING) so that IPOPT has room to take its steps where mu_init 1e-8 / pushes
-    1e-9 ended in an error exit or at the cap (docs/yan.md §2, session 10)."""
+    failed: from the same unpolished plan, with the acceptable exit still off and tol 1e-6, but mu_init 1e-6
+    and pushes 1e-6 (cap ``BranchPool.polish_flown_retry_max_iter``, 300). With the barrier and the pushes
+    at 1e-8 / 1e-9 the iterates sit so close to the bounds that IPOPT can end in an error exit
+    (Error_In_Step_Computation, Restoration_Failed) or crawl to the cap; 1e-6 gives it room. On the two
+    reproduced failures (1977.2 s of the bench grid, 2451.7 s of the +14.38 s grid) it converged in 34 and
+    12 iterations, the slew time 15 ms and 2 ms shorter; mu_init 1e-5 with mu_strategy adaptive, 1e-6
+    adaptive and 1e-5 / pushes 1e-4 also converged on both, at more iterations
+    (docs/yan.md §2, session 9, the second attempt)."""
     return WarmStartOptions(mu_init=1e-6, push=1e-6, tol=1e-6, ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0})
 
 
