@@ -1,7 +1,8 @@
 """Bench of the Yan (2006) scenarios (docs/yan.md). Prints medians, ratios and the machine load.
 
     OPENBLAS_NUM_THREADS=1 python bench/bench_yan.py [pendulum] [slew] [law] [--starts 200] [--cold-every 20]
-        [--no-backward] [--shift S] [--no-polish-flown] [--no-polish-retry] [--png FILE] [--json FILE]
+        [--no-backward] [--no-cold] [--shift S] [--no-polish-flown] [--no-polish-retry] [--no-polish-adaptive]
+        [--png FILE] [--json FILE]
 
 * pendulum: Table 2.3 node sweep 16/24/32 — outer warm/cold re-solve and inner QP (DAQP and our active set)
   medians from the nominal closed loop, beside Yan's column; targets outer warm ≤ 20 ms, inner ≤ 2 ms (32).
@@ -11,9 +12,11 @@
   (``BranchPool``, stepped forward only), each judged against the best of the others (and, an extra row,
   against the best of all kinds); ``--png`` draws the slew-time curve. ``--shift`` moves the whole grid
   later by that many seconds (docs/yan.md: "bench + 14.38 s", half a step). The pool polishes its flown
-  plan to tolerance (``BranchPool(polish_flown=True)``), with a second attempt under other barrier settings
-  when the first fails; ``--no-polish-flown`` measures the pool without the polish, ``--no-polish-retry``
-  without the second attempt.
+  plan to tolerance (``BranchPool(polish_flown=True)``), with a second and a third attempt under other
+  barrier settings when the earlier ones fail; ``--no-polish-flown`` measures the pool without the polish,
+  ``--no-polish-retry`` / ``--no-polish-adaptive`` without the second / third attempt. ``--no-cold
+  --no-backward`` runs only the guidance's kinds (forward chain and pool): the KKT row is then complete,
+  but the envelope test has only the forward chain for reference.
   The bench prints the envelope test beside the solver's own test (KKT to tolerance) before and after that
   polish. Targets: warm ≤ 150 ms median, cold ≤ 3 s, ≥ 99 % optimal.
 * law: PS control law vs Riccati (30 points), speed ratio.
@@ -97,7 +100,8 @@ def plot_slew_times(sweep, path: str) -> None:
 
 
 def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, yan_steps: int = 100,
-               shift_s: float = 0.0, polish_flown: bool = True, polish_retry: bool = True) -> dict:
+               shift_s: float = 0.0, polish_flown: bool = True, polish_retry: bool = True,
+               polish_adaptive: bool = True, cold: bool = True) -> dict:
     """Yan's benchmark on his 32-point NLP, then the real-time study on the segmented NLP."""
     from ps_guidance.yan.slew_study import RealTimeSlew, SlewStudy, orbit_start_times, real_time_sweep, slew_time
     study = SlewStudy(32)
@@ -118,8 +122,9 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
     chain = yan_spacing_chain(realtime, cold_solution, optimum["start_s"], yan_steps)
     times = orbit_start_times(starts, first=optimum["start_s"] + shift_s)
     started = time.time()
-    sweep = real_time_sweep(times, realtime, cold_every=cold_every, backward=backward,
-                            pool_options={"polish_flown": polish_flown, "polish_flown_retry": polish_retry},
+    sweep = real_time_sweep(times, realtime, cold=cold, cold_every=cold_every, backward=backward,
+                            pool_options={"polish_flown": polish_flown, "polish_flown_retry": polish_retry,
+                                          "polish_flown_adaptive": polish_adaptive},
                             progress=lambda text: print(f"    {text} ({time.time() - started:.0f} s, load {load()})",
                                                         flush=True))
     summary = sweep.summary()
@@ -191,7 +196,8 @@ def bench_slew(starts: int, cold_every: int, backward: bool, png: str | None, ya
               f"largest slew-time change {100 * polish['slew_change_max_rel']:.4f} %")
         for number, figures in polish["by_attempt"].items():
             fails = ", ".join(f"{k} {v}" for k, v in sorted(figures["failed_statuses"].items())) or "none"
-            print(f"    polish attempt {number} ({'flown_polish_options' if number == 1 else 'retry'}): ran "
+            label = {1: "flown_polish_options", 2: "retry", 3: "adaptive barrier"}[number]
+            print(f"    polish attempt {number} ({label}): ran "
                   f"{figures['ran']}, accepted {figures['accepted']}, failed: {fails}; CPU median "
                   f"{1e3 * figures['cpu_median_s']:.0f} ms, max {1e3 * figures['cpu_max_s']:.0f} ms, "
                   f"{figures['iterations_median']:.0f} it median")
@@ -269,6 +275,9 @@ def main() -> None:
                         help="slew: the branch pool without the tolerance polish of its flown plan")
     parser.add_argument("--no-polish-retry", action="store_true",
                         help="slew: the flown-plan polish without its second attempt")
+    parser.add_argument("--no-polish-adaptive", action="store_true",
+                        help="slew: the flown-plan polish without its third attempt (adaptive barrier)")
+    parser.add_argument("--no-cold", action="store_true", help="slew: skip the cold multi-start kind")
     parser.add_argument("--json", metavar="FILE", default=None)
     args = parser.parse_args()
     out = {"load_start": load()}
@@ -278,7 +287,8 @@ def main() -> None:
         out["law"] = bench_law()
     if "slew" in args.parts:
         out["slew"] = bench_slew(args.starts, args.cold_every, not args.no_backward, args.png, args.yan_steps,
-                                 args.shift, not args.no_polish_flown, not args.no_polish_retry)
+                                 args.shift, not args.no_polish_flown, not args.no_polish_retry,
+                                 not args.no_polish_adaptive, not args.no_cold)
     out["load_end"] = load()
     if args.json:
         with open(args.json, "w") as handle:

@@ -167,7 +167,7 @@ class SweepResult:
         return status where recorded); polish CPU median/p90 and iterations over the attempted ones (both
         attempts together); ``cpu_share``: the polishes' CPU over the steps' CPU (sum);
         ``slew_change_max_rel``: the largest |polished − planned| / planned slew time among flown polishes;
-        ``by_attempt``: per attempt (1: :func:`flown_polish_options`, 2: the retry), how many ran, were
+        ``by_attempt``: per attempt (1: :func:`flown_polish_options`, 2: the retry, 3: the adaptive barrier), how many ran, were
         accepted, their failures (``status (return_status)``), CPU median and max."""
         steps = [s for s in self.pool_steps if "planned_status" in s]
         if not steps:
@@ -186,7 +186,7 @@ class SweepResult:
                 key = reason(s["polish_status"], s.get("polish_return_status"))
                 failed[key] = failed.get(key, 0) + 1
         by_attempt = {}
-        for number in (1, 2):
+        for number in (1, 2, 3):
             runs = [s["polish_attempts"][number - 1] for s in attempted if len(s.get("polish_attempts", [])) >= number]
             fails: dict[str, int] = {}
             for a in runs:
@@ -389,6 +389,19 @@ def flown_polish_retry_options() -> WarmStartOptions:
     return WarmStartOptions(mu_init=1e-6, push=1e-6, tol=1e-6, ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0})
 
 
+def flown_polish_adaptive_options() -> WarmStartOptions:
+    """The third attempt of the tolerance polish, used only when the first two failed: the retry's start
+    (mu_init 1e-6, pushes 1e-6, acceptable exit off, tol 1e-6) with IPOPT's adaptive barrier update
+    (``mu_strategy adaptive``; cap ``BranchPool.polish_flown_adaptive_max_iter``, 300). The monotone update
+    is what left the two session-9 failures of the +14.38 s grid: at 4551.0 s both attempts crawled to their
+    caps (200, 300) and at 6448.9 s both ended in Error_In_Step_Computation. On the same unpolished plans
+    this setting converged in 116 and 21 iterations (−0.60 s and −0.5 ms), the only one of six tried that
+    converged on both within the slack; mu_init 1e-5 / pushes 1e-4 was SOLVED at 4551.0 s but 4.3 ms longer,
+    over the slack (docs/yan.md §2, session 10)."""
+    return WarmStartOptions(mu_init=1e-6, push=1e-6, tol=1e-6,
+                            ipopt={"acceptable_iter": 0, "bound_relax_factor": 0.0, "mu_strategy": "adaptive"})
+
+
 def slew_time(solution: Solution) -> float:
     """tf − t0 of a converged solution, NaN otherwise."""
     if not solution.success:
@@ -494,7 +507,9 @@ class BranchPool:
       more than ``polish_flown_slack`` (relative). If that first attempt is not accepted, a second one
       (``polish_flown_retry``, on by default: :func:`flown_polish_retry_options`, cap
       ``polish_flown_retry_max_iter``) re-solves the same unpolished plan with a larger barrier, under the
-      same rule; if neither is accepted the unpolished plan is flown and both attempts are recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
+      same rule, and if that fails too, a third (``polish_flown_adaptive``, on by default:
+      :func:`flown_polish_adaptive_options`, cap ``polish_flown_adaptive_max_iter``) with the adaptive
+      barrier update; if none is accepted the unpolished plan is flown and every attempt is recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
       default (``polish_feeds_back=False``) the pool's branches and library keep the unpolished plan, so the
       pool's search is exactly the one without the polish and only the flown plan changes;
       ``polish_feeds_back=True`` puts the polished plan in their place.
@@ -514,7 +529,8 @@ class BranchPool:
                  explore_budget_s: float | None = None, chain: bool = False, chain_max_iter: int = 500,
                  cold_at_flown: bool = False, polish_flown: bool = True, polish_flown_max_iter: int = 200,
                  polish_flown_slack: float = 1e-5, polish_feeds_back: bool = False, polish_flown_retry: bool = True,
-                 polish_flown_retry_max_iter: int = 300):
+                 polish_flown_retry_max_iter: int = 300, polish_flown_adaptive: bool = True,
+                 polish_flown_adaptive_max_iter: int = 300):
         self.realtime = realtime
         self.size = size
         self.refresh_per_step = refresh_per_step
@@ -543,6 +559,11 @@ class BranchPool:
         self.polish_flown_retry_max_iter = polish_flown_retry_max_iter
         self.flown_retry_polisher = (Solver(realtime.transcribed, real_time_solver_options(), flown_polish_retry_options())
                                      if polish_flown and polish_flown_retry else None)
+        # its third, only after the first two failed: a fifth instance (flown_polish_adaptive_options)
+        self.polish_flown_adaptive_max_iter = polish_flown_adaptive_max_iter
+        self.flown_adaptive_polisher = (Solver(realtime.transcribed, real_time_solver_options(),
+                                               flown_polish_adaptive_options())
+                                        if polish_flown and polish_flown_adaptive else None)
         self.plans: list[Solution] = []          # distinct branches, the leader first
         self.misses: dict[int, int] = {}         # id(plan) -> consecutive failed re-solves
         self.library: list[tuple[float, Solution]] = []   # (start time, flown plan) of earlier steps
@@ -610,7 +631,7 @@ class BranchPool:
 
     def _polish_to_tolerance(self, t0: float, planned: Solution) -> tuple[Solution, dict]:
         """The flown plan and the polish's record: ``attempted`` (False when the plan already ended SOLVED or
-        the option is off), ``polished`` (the polished plan is the one flown), ``attempt`` (1 or 2: which
+        the option is off), ``polished`` (the polished plan is the one flown), ``attempt`` (1, 2 or 3: which
         attempt gave it; None if none did), ``attempts`` (one record per attempt made: ``status``,
         ``return_status`` (IPOPT's own string), ``iterations``, ``cpu_s``, ``wall_s``, ``slew_change_s``,
         ``accepted``), and over them: ``status``/``return_status`` of the last attempt, ``iterations``/
@@ -625,6 +646,8 @@ class BranchPool:
         tries = [(self.flown_polisher, self.polish_flown_max_iter)]
         if self.flown_retry_polisher is not None:
             tries.append((self.flown_retry_polisher, self.polish_flown_retry_max_iter))
+        if self.flown_adaptive_polisher is not None:
+            tries.append((self.flown_adaptive_polisher, self.polish_flown_adaptive_max_iter))
         for number, (solver, cap) in enumerate(tries, start=1):
             set_slew_window(solver, t0)
             started = time.process_time()
@@ -873,6 +896,6 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
            "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
-           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "flown_polish_retry_options",
+           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "flown_polish_retry_options", "flown_polish_adaptive_options",
            "COLD_DURATIONS_S", "BranchPool",
            "set_slew_window"]

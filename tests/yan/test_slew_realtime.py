@@ -15,7 +15,8 @@ import pytest
 
 from ps_guidance.problems.yan import npsat1_slew as slew
 from ps_guidance.solve import SolveStatus, pack_guess
-from ps_guidance.yan.slew_study import (BranchPool, RealTimeSlew, SweepRecord, SweepResult, orbit_start_times,
+from ps_guidance.yan.slew_study import (BranchPool, RealTimeSlew, SweepRecord, SweepResult,
+                                        flown_polish_adaptive_options, flown_polish_retry_options, orbit_start_times,
                                         slew_time)
 
 BENCHMARK_START = 1085.73      # the 32-point free-t0 optimum's start time (docs/yan.md §2)
@@ -232,14 +233,14 @@ def test_flown_plan_polish_feeds_back_when_asked(realtime, cold_at_optimum):
 
 def test_failed_flown_plan_polish_falls_back_to_the_unpolished_plan(realtime, cold_at_optimum):
     seed, _ = cold_at_optimum
-    # caps of 0 iterations on both attempts: each stops before its first step (MAX_ITER), so neither converges
+    # caps of 0 iterations on all three attempts: each stops before its first step (MAX_ITER), so none converges
     pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=0,
-                      polish_flown_retry_max_iter=0)
+                      polish_flown_retry_max_iter=0, polish_flown_adaptive_max_iter=0)
     pool.add(seed)
     plan, info = pool.step(POLISH_START)
     polish = info["flown_polish"]
     assert polish["attempted"] and not polish["polished"] and polish["status"] == "MAX_ITER"
-    assert polish["attempt"] is None and [a["status"] for a in polish["attempts"]] == ["MAX_ITER", "MAX_ITER"]
+    assert polish["attempt"] is None and [a["status"] for a in polish["attempts"]] == ["MAX_ITER"] * 3
     # IPOPT's own string is kept: the per-solve cap is the solver's iteration callback, so IPOPT reports a
     # user stop and the status maps it to MAX_ITER
     assert polish["return_status"] == "User_Requested_Stop"
@@ -268,12 +269,41 @@ def test_second_polish_attempt_recovers_a_failed_first_attempt(realtime, cold_at
     assert slew_time(plan) <= slew_time(planned) * (1 + pool.polish_flown_slack)
     # the history is still the unpolished plan's
     assert pool.plans[0] is planned and pool.library[-1][1] is planned
-    # without the retry the same forced failure is flown unpolished
-    off = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1, polish_flown_retry=False)
+    # without the later attempts the same forced failure is flown unpolished
+    off = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1, polish_flown_retry=False,
+                     polish_flown_adaptive=False)
     off.add(seed)
     plan_off, info_off = off.step(POLISH_START)
     assert off.flown_retry_polisher is None and len(info_off["flown_polish"]["attempts"]) == 1
     assert plan_off is info_off["planned"] and not info_off["flown_polish"]["polished"]
+
+
+def test_third_polish_attempt_with_the_adaptive_barrier_recovers_two_failed_attempts(realtime, cold_at_optimum):
+    seed, _ = cold_at_optimum
+    # caps of 1 iteration force the first two attempts to fail; the third (adaptive barrier update) starts
+    # from the same unpolished plan, must end SOLVED within the slack, and is the plan flown
+    pool = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1,
+                      polish_flown_retry_max_iter=1)
+    pool.add(seed)
+    plan, info = pool.step(POLISH_START)
+    planned, polish = info["planned"], info["flown_polish"]
+    first, second, third = polish["attempts"]
+    assert [first["iterations"], second["iterations"]] == [1, 1] and not (first["accepted"] or second["accepted"])
+    assert third["accepted"] and third["return_status"] == "Solve_Succeeded"
+    assert polish["polished"] and polish["attempt"] == 3
+    assert 0 < third["iterations"] <= pool.polish_flown_adaptive_max_iter
+    assert plan.status is SolveStatus.SOLVED and slew_time(plan) <= slew_time(planned) * (1 + pool.polish_flown_slack)
+    assert pool.plans[0] is planned
+    # its options are the retry's with the adaptive update, and it is off when asked
+    options = flown_polish_adaptive_options()
+    assert options.ipopt["mu_strategy"] == "adaptive" and options.ipopt["acceptable_iter"] == 0
+    assert (options.mu_init, options.push) == (flown_polish_retry_options().mu_init, flown_polish_retry_options().push)
+    off = BranchPool(realtime, polishers=(), explore_per_step=0, polish_flown_max_iter=1,
+                     polish_flown_retry_max_iter=1, polish_flown_adaptive=False)
+    off.add(seed)
+    plan_off, info_off = off.step(POLISH_START)
+    assert off.flown_adaptive_polisher is None and len(info_off["flown_polish"]["attempts"]) == 2
+    assert plan_off is info_off["planned"]
 
 
 def test_flown_plan_polish_is_skipped_without_the_option_or_when_already_solved(realtime, cold_at_optimum):
