@@ -469,12 +469,14 @@ class AscentFlightAdapter(GuidanceProblem):
             return np.zeros(3)
         return thrust * self.thrust_direction(quaternion) / x[6]
 
-    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
+    def dynamic_pressure(self, t: float, x: np.ndarray, wind: bool = True) -> float:
         """q of the guidance model (exact US 1976 in the estimated air, co-rotating atmosphere, no wind) [Pa],
-        times the wind's present effect (:attr:`air_q_factor`): the fallback uses it for the next seconds."""
+        times the wind's present effect (:attr:`air_q_factor`) unless ``wind`` is False: the fallback uses it
+        for the next seconds; the axial estimator's gate uses the model's own q, without it."""
         v_rel = self._wind_free_air_velocity(x[:3], x[3:6])
         altitude = float(np.linalg.norm(x[:3])) - self.mission.vehicle.planet.radius
-        return 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel) * self.air_q_factor
+        q = 0.5 * float(self._atmosphere.density(max(altitude, 0.0))) * float(v_rel @ v_rel)
+        return q * self.air_q_factor if wind else q
 
     def fallback_thrust_scale(self, t0: float, x0: np.ndarray, command_at, horizon_s: float, step_s: float = 0.25):
         """The largest thrust scale (bisection, 1/64 resolution) under which the guidance model, flown from

@@ -187,7 +187,7 @@ class GuidanceEngine:
         if config.estimate_axial_force and problem.axial_correction and basis is not None:
             self.axial_estimator = AxialForceEstimator(basis, prior_corrections=config.axial_prior)
             if config.axial_prior is not None:
-                problem.set_axial_correction(self.axial_estimator.corrections)
+                problem.set_axial_correction(self.axial_estimator.planning_corrections)
         self._last_measured: MeasuredState | None = None
         self._recovering = False          # the last re-solve failed: the next one runs on the recovery instance
         if config.deadline_clock not in ("wall", "thread_cpu"):
@@ -464,23 +464,40 @@ class GuidanceEngine:
             return
         if self.command_at(t).thrust <= 0.0 and self.command_at(state.time).thrust <= 0.0:
             return                                   # coasting (or cut off) at both ends: nothing to learn
-        thrust_dv = np.zeros(3)
-        for t, h in self._interval_steps(t, state.time, estimator.step_s):
-            stages, slopes = [], []
+        # the thrust's share only, and only below the gate: past it the aerodynamic share is not negligible
+        flown = self._fly_flown_commands(
+            x, t, state.time, estimator.step_s,
+            lambda ts, xs, command: (adapter.thrust_acceleration(xs, command.thrust, command.attitude),),
+            stop=lambda ts, xs: adapter.dynamic_pressure(ts, xs) > estimator.q_gate_pa)
+        if flown is None:
+            return
+        x, (thrust_dv,) = flown
+        residual = np.asarray(state.velocity) - x[3:6]
+        adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
+
+    def _fly_flown_commands(self, x: np.ndarray, t0: float, t1: float, step_s: float, integrand, stop=None):
+        """The guidance model flown by RK4 from ``x`` at ``t0`` to ``t1`` under the commands flown
+        (:meth:`_interval_steps`), with the integrals ∫ integrand(t, x, command) dt (a tuple of arrays)
+        accumulated with the same stage weights, so that they belong to the same predicted path. Returns
+        (x(t1), integrals), or None as soon as ``stop(t, x)`` holds at the end of a step. The end stages are
+        one-sided: a command jump sits on a step's edges."""
+        adapter, integrals = self.problem, None
+        for t, h in self._interval_steps(t0, t1, step_s):
+            slopes = []
             for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
                 xs = x if not slopes else x + dt * h * slopes[-1]
-                # end stages one-sided: a command jump sits on the sub-interval's edges
                 ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
                 command = self.command_at(ts)
                 slopes.append(adapter.derivative(ts, xs, command.thrust, command.attitude))
-                stages.append(weight * adapter.thrust_acceleration(xs, command.thrust, command.attitude))
+                w = weight * h / 6.0
+                values = integrand(ts, xs, command)
+                integrals = ([w * v for v in values] if integrals is None
+                             else [total + w * v for total, v in zip(integrals, values)])
             k1, k2, k3, k4 = slopes
             x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            thrust_dv += h / 6.0 * np.sum(stages, axis=0)
-            if adapter.dynamic_pressure(t + h, x) > estimator.q_gate_pa:
-                return
-        residual = np.asarray(state.velocity) - x[3:6]
-        adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
+            if stop is not None and stop(t + h, x):
+                return None
+        return x, tuple(integrals)
 
     def _interval_steps(self, t0: float, t1: float, step_s: float) -> list[tuple[float, float]]:
         """(start, length) of the RK4 steps of a prediction over [t0, t1] under the commands flown. Why steps end
@@ -506,32 +523,26 @@ class GuidanceEngine:
         if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
             return
         x = adapter.state_vector(last)
-        if max(adapter.dynamic_pressure(last.time, x) / adapter.air_q_factor,
-               adapter.dynamic_pressure(state.time, adapter.state_vector(state)) / adapter.air_q_factor) \
-                < estimator.min_q_pa:
+        if max(adapter.dynamic_pressure(last.time, x, wind=False),
+               adapter.dynamic_pressure(state.time, adapter.state_vector(state), wind=False)) < estimator.min_q_pa:
             return
         if self.command_at(last.time).thrust <= 0.0 or self.command_at(state.time).thrust <= 0.0:
             return                       # the joint fit's thrust profile assumes the engine burns throughout
         basis = estimator.basis
-        thrust_dv, axial_dv, model_axial_dv = np.zeros(3), np.zeros((3, basis.size)), np.zeros(3)
-        for t, h in self._interval_steps(last.time, state.time, estimator.step_s):
-            slopes = []
-            for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
-                xs = x if not slopes else x + dt * h * slopes[-1]
-                ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
-                command = self.command_at(ts)
-                slopes.append(adapter.derivative(ts, xs, command.thrust, command.attitude))
-                body_x, qa_per_m, mach, c_a = adapter.axial_force_model(xs, command.attitude)
-                w = weight * h / 6.0
-                thrust_dv += w * adapter.thrust_acceleration(xs, command.thrust, command.attitude)
-                axial_dv -= w * qa_per_m * np.outer(body_x, basis.values(mach))
-                model_axial_dv -= w * qa_per_m * c_a * body_x
-            k1, k2, k3, k4 = slopes
-            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+        def regressors(ts, xs, command):
+            body_x, qa_per_m, mach, c_a = adapter.axial_force_model(xs, command.attitude)
+            return (adapter.thrust_acceleration(xs, command.thrust, command.attitude),
+                    -qa_per_m * np.outer(body_x, basis.values(mach)), -qa_per_m * c_a * body_x)
+
+        x, (thrust_dv, axial_dv, model_axial_dv) = self._fly_flown_commands(x, last.time, state.time,
+                                                                            estimator.step_s, regressors)
         residual = np.asarray(state.velocity) - x[3:6]
+        mach = max(adapter.axial_force_model(adapter.state_vector(end), self.command_at(end.time).attitude)[2]
+                   for end in (last, state))
         before = adapter.axial_corrections
         corrections = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, adapter.air_q_factor,
-                                       adapter.thrust_model_scale, before)
+                                       adapter.thrust_model_scale, before, mach)
         if not np.array_equal(corrections, before):
             adapter.set_axial_correction(corrections)
 

@@ -163,6 +163,15 @@ class AxialForceEstimator:
     Samples are taken where the model's q is at least ``min_q_pa`` at one end of the interval (below it the
     aerodynamic share is lost in the noise), over at most ``max_interval_s``. The coefficients are clipped to
     ``bounds`` (a plausibility guard: C_A stays positive).
+
+    What the guidance flies is :attr:`planning_corrections`, not the posterior mean itself: beyond the flown
+    Mach range (knots more than one spacing above the highest nominal Mach sampled, :attr:`frontier_mach`) the
+    correction is the prior's mean shifted by the estimate's deviation from it *at* that Mach. Why: the knots
+    just ahead of the frontier share basis weight with the Mach numbers being flown, so the posterior there
+    extrapolates the local slope, and the random walk carries that to every unflown knot. In the transonic
+    rise of Case IV that put C_A(M 2) at 0.94 (truth 0.50) at M 1.1, and −0.27 off the other way 10 s later,
+    just when the remaining boost is being shaped (docs/realtime.md, session 10: the nominal Case IV flight
+    went from −0.52 % to −0.44 % of the optimum's mass). The value at the frontier itself is what the data fix.
     """
 
     def __init__(self, basis, *, thrust_sigma: float = 0.02, anchor_sigma: float = 0.5, step_sigma: float = 0.08,
@@ -185,17 +194,21 @@ class AxialForceEstimator:
         self.thrust_scale = 1.0
         self.prior_corrections = mean
         self.corrections = np.clip(mean, *bounds)
+        self.planning_corrections = self.corrections.copy()
+        self.frontier_mach: float | None = None           # the highest nominal Mach sampled (None: no sample)
         self.samples = 0
 
     def update(self, residual: np.ndarray, thrust_dv: np.ndarray, axial_dv: np.ndarray, model_axial_dv: np.ndarray,
-               q_factor: float, thrust_used: float, corrections_used: np.ndarray) -> np.ndarray:
+               q_factor: float, thrust_used: float, corrections_used: np.ndarray, mach: float) -> np.ndarray:
         """One interval (see the class docstring): ``residual`` r (3,), ``thrust_dv`` Δv_T (3,), ``axial_dv`` G
-        (3, K), ``model_axial_dv`` W (3,), ``q_factor`` κ, and the model's ``thrust_used`` and
-        ``corrections_used``. Returns the corrections (unchanged when the sample is not finite)."""
+        (3, K), ``model_axial_dv`` W (3,), ``q_factor`` κ, the model's ``thrust_used`` and ``corrections_used``
+        (what the guidance flew: :attr:`planning_corrections`), and the interval's highest nominal ``mach``.
+        Returns the planning corrections (unchanged when the sample is not finite)."""
         kappa = float(q_factor) if math.isfinite(q_factor) and q_factor > 0.0 else 1.0
         regressors = np.column_stack([thrust_dv, kappa * axial_dv])
-        if not (np.all(np.isfinite(residual)) and np.all(np.isfinite(regressors)) and np.all(np.isfinite(model_axial_dv))):
-            return self.corrections
+        if not (np.all(np.isfinite(residual)) and np.all(np.isfinite(regressors)) and np.all(np.isfinite(model_axial_dv))
+                and math.isfinite(mach)):
+            return self.planning_corrections
         z = (residual - (kappa - 1.0) * model_axial_dv + thrust_used * thrust_dv
              + kappa * axial_dv @ np.asarray(corrections_used, dtype=float))
         increment = float(np.linalg.norm(thrust_dv + model_axial_dv))
@@ -206,7 +219,21 @@ class AxialForceEstimator:
         self.samples += 1
         self.thrust_scale = float(theta[0])
         self.corrections = np.clip(theta[1:], *self.bounds)
-        return self.corrections
+        self.frontier_mach = max(float(mach), self.frontier_mach or 0.0)
+        self.planning_corrections = self._held_beyond_frontier()
+        return self.planning_corrections
+
+    def _held_beyond_frontier(self) -> np.ndarray:
+        """The posterior mean up to one knot spacing above :attr:`frontier_mach`; beyond, the prior's mean
+        shifted by the posterior's deviation from it at the frontier (the class docstring says why)."""
+        basis, frontier = self.basis, self.frontier_mach
+        knots = basis.knots_xi
+        beyond = knots > math.log(frontier + basis.offset) + (knots[1] - knots[0])
+        deviation = (float(basis.evaluate(self.corrections.tolist(), frontier))
+                     - float(basis.evaluate(self.prior_corrections.tolist(), frontier)))
+        held = self.corrections.copy()
+        held[beyond] = np.clip(self.prior_corrections[beyond] + deviation, *self.bounds)
+        return held
 
     def axial_correction(self, mach: float) -> float:
         """δC_A at nominal Mach ``mach`` of the current estimate."""
@@ -214,7 +241,7 @@ class AxialForceEstimator:
 
     def to_json(self) -> dict:
         """The estimate as data (``fly --json``; ``fly --axial-prior`` reads ``corrections`` back)."""
-        return {"samples": self.samples, "thrust_scale": self.thrust_scale,
+        return {"samples": self.samples, "thrust_scale": self.thrust_scale, "frontier_nominal_mach": self.frontier_mach,
                 "knots_nominal_mach": [round(float(m), 6) for m in self.basis.knots_mach],
                 "corrections": [float(c) for c in self.corrections],
                 "prior_corrections": [float(c) for c in self.prior_corrections]}

@@ -180,8 +180,9 @@ class GuidanceProblem:
         """The commanded (nominal) thrust's acceleration at state ``x`` [m/s²], for thrust estimation."""
         raise NotImplementedError
 
-    def dynamic_pressure(self, t: float, x: np.ndarray) -> float:
-        """The guidance model's dynamic pressure [Pa] (0 for problems without an atmosphere)."""
+    def dynamic_pressure(self, t: float, x: np.ndarray, wind: bool = True) -> float:
+        """The guidance model's dynamic pressure [Pa] (0 for problems without an atmosphere); ``wind=False``
+        leaves out the wind's present effect from the air data, if the model carries one."""
         return 0.0
 
     def planned_air(self, state: MeasuredState) -> tuple[float, float] | None:

@@ -439,6 +439,9 @@ def main(args: list[str] | None = None) -> int:
                 values["axial_thrust_scale"] = f"{axial.thrust_scale:.5f}"
                 for mach in (0.8, 1.2, 2.0, 4.0):
                     values[f"axial_dCA_M{mach:g}"] = f"{axial.axial_correction(mach):+.4f}"
+                # above it the guidance flies the value at it (AxialForceEstimator.planning_corrections)
+                values["axial_frontier_mach"] = ("none" if axial.frontier_mach is None
+                                                 else f"{axial.frontier_mach:.3f}")
             status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
             array.status = [status]
             self.diagnostics_pub.publish(array)

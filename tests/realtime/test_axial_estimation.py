@@ -82,7 +82,7 @@ def test_the_joint_fit_separates_a_thrust_error_from_the_axial_force(thrust_scal
     for mach, residual, thrust_dv, axial_dv, model_axial_dv in samples:
         # the model's residual with the estimate it flies: r - dv_T (s_used - 1) - G c_used (linear here)
         r = residual - axial_dv @ corrections
-        corrections = estimator.update(r, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, corrections)
+        corrections = estimator.update(r, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, corrections, mach)
     assert estimator.samples == len(samples)
     assert estimator.thrust_scale == pytest.approx(thrust_scale, abs=2e-3)
     # to 0.03 where q is high; to 0.06 through the sharp transonic rise and the low-q subsonic seconds (the
@@ -100,7 +100,7 @@ def test_a_fit_that_ignored_the_thrust_would_be_wrong():
     corrections = np.zeros(basis.size)
     for mach, residual, thrust_dv, axial_dv, model_axial_dv in samples:
         corrections = estimator.update(residual - axial_dv @ corrections, thrust_dv, axial_dv, model_axial_dv,
-                                       1.0, 1.0, corrections)
+                                       1.0, 1.0, corrections, mach)
     errors = [abs(estimator.axial_correction(m) - (float(zero_lift_axial_coefficient(m)) - 0.6)) for m in (0.5, 1.1, 2.0)]
     assert max(errors) > 0.1
 
@@ -116,14 +116,14 @@ def test_the_wind_share_of_the_residual_is_not_taken_for_axial_force():
         used = 0.6 + float(basis.evaluate(corrections.tolist(), mach))
         true = float(zero_lift_axial_coefficient(mach))
         residual = -qa_body * (kappa * true - used)          # truth κ q A C_A,true against the model's q A C_A,used
-        corrections = estimator.update(residual, thrust_dv, axial_dv, -qa_body * used, kappa, 1.0, corrections)
+        corrections = estimator.update(residual, thrust_dv, axial_dv, -qa_body * used, kappa, 1.0, corrections, mach)
     still_air = AxialForceEstimator(basis)
     corrections = np.zeros(basis.size)
     for mach, _, thrust_dv, axial_dv, _ in samples:
         qa_body = -axial_dv.sum(axis=1)
         used = 0.6 + float(basis.evaluate(corrections.tolist(), mach))
         residual = -qa_body * (float(zero_lift_axial_coefficient(mach)) - used)
-        corrections = still_air.update(residual, thrust_dv, axial_dv, -qa_body * used, 1.0, 1.0, corrections)
+        corrections = still_air.update(residual, thrust_dv, axial_dv, -qa_body * used, 1.0, 1.0, corrections, mach)
     for mach in (0.5, 1.1, 2.0, 3.0):
         assert estimator.axial_correction(mach) == pytest.approx(still_air.axial_correction(mach), abs=0.015), mach
 
@@ -246,7 +246,7 @@ def test_a_previous_flights_estimate_is_the_prior_and_bad_priors_are_refused(tmp
     # a sample consistent with the prior does not move it
     _, samples = _synthetic_ascent(1.0, seed=1, noise=0.0)
     mach, _, thrust_dv, axial_dv, model_axial_dv = samples[40]
-    estimator.update(np.zeros(3), thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, prior)
+    estimator.update(np.zeros(3), thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, prior, mach)
     assert np.allclose(estimator.corrections, prior, atol=1e-9) and estimator.thrust_scale == pytest.approx(1.0)
     path = tmp_path / "flight.json"
     path.write_text(json.dumps({"axial_estimate": estimator.to_json()}))
@@ -258,3 +258,35 @@ def test_a_previous_flights_estimate_is_the_prior_and_bad_priors_are_refused(tmp
     path.write_text(json.dumps(list(prior)))
     with pytest.raises(ValueError, match="no axial-force estimate"):
         with_axial_prior(CASES["ours-IV"], str(path))
+
+
+def test_beyond_the_flown_mach_range_the_guidance_flies_the_estimate_at_the_frontier():
+    """The posterior mean just ahead of the highest Mach sampled extrapolates the local slope (in the
+    transonic rise it overshoots by far more than the prior's spread allows the truth to); what the guidance
+    flies holds, beyond one knot spacing above the frontier, the prior's mean shifted by the estimate's
+    deviation from it at the frontier, and is the posterior everywhere below."""
+    basis, samples = _synthetic_ascent(1.0, seed=3)
+    knots = basis.knots_xi
+    for prior in (np.zeros(basis.size), np.linspace(-0.3, 0.1, basis.size)):
+        estimator = AxialForceEstimator(basis, prior_corrections=prior)
+        assert estimator.frontier_mach is None and np.array_equal(estimator.planning_corrections, estimator.corrections)
+        corrections = estimator.planning_corrections
+        for mach, residual, thrust_dv, axial_dv, model_axial_dv in samples:
+            if mach > 1.15:
+                break
+            r = residual - axial_dv @ corrections         # the residual of the model it flies
+            corrections = estimator.update(r, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, corrections, mach)
+        frontier = estimator.frontier_mach
+        assert frontier == pytest.approx(max(m for m, *_ in samples if m <= 1.15))
+        beyond = knots > np.log(frontier + basis.offset) + (knots[1] - knots[0])
+        assert 0 < beyond.sum() < basis.size
+        deviation = estimator.axial_correction(frontier) - float(basis.evaluate(prior.tolist(), frontier))
+        assert np.allclose(corrections[beyond], np.clip(prior[beyond] + deviation, *estimator.bounds))
+        assert np.array_equal(corrections[~beyond], estimator.corrections[~beyond])
+        assert np.array_equal(estimator.to_json()["corrections"], estimator.corrections)
+        assert estimator.to_json()["frontier_nominal_mach"] == frontier
+        overshoot = float(np.max(np.abs(estimator.corrections[beyond] - corrections[beyond])))
+        assert overshoot > 0.05          # the posterior's extrapolation that the hold removes
+    # a non-finite sample changes nothing
+    before = estimator.planning_corrections.copy()
+    assert np.array_equal(estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, before, np.nan), before)
