@@ -522,9 +522,9 @@ class GuidanceEngine:
         estimator, adapter = self.axial_estimator, self.problem
         if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
             return
-        x = adapter.state_vector(last)
-        if max(adapter.dynamic_pressure(last.time, x, wind=False),
-               adapter.dynamic_pressure(state.time, adapter.state_vector(state), wind=False)) < estimator.min_q_pa:
+        x_start, x_end = adapter.state_vector(last), adapter.state_vector(state)
+        if max(adapter.dynamic_pressure(last.time, x_start, wind=False),
+               adapter.dynamic_pressure(state.time, x_end, wind=False)) < estimator.min_q_pa:
             return
         if self.command_at(last.time).thrust <= 0.0 or self.command_at(state.time).thrust <= 0.0:
             return                       # the joint fit's thrust profile assumes the engine burns throughout
@@ -535,11 +535,11 @@ class GuidanceEngine:
             return (adapter.thrust_acceleration(xs, command.thrust, command.attitude),
                     -qa_per_m * np.outer(body_x, basis.values(mach)), -qa_per_m * c_a * body_x)
 
-        x, (thrust_dv, axial_dv, model_axial_dv) = self._fly_flown_commands(x, last.time, state.time,
+        x, (thrust_dv, axial_dv, model_axial_dv) = self._fly_flown_commands(x_start, last.time, state.time,
                                                                             estimator.step_s, regressors)
         residual = np.asarray(state.velocity) - x[3:6]
-        mach = max(adapter.axial_force_model(adapter.state_vector(end), self.command_at(end.time).attitude)[2]
-                   for end in (last, state))
+        mach = max(adapter.axial_force_model(xe, self.command_at(te).attitude)[2]      # the interval's highest
+                   for xe, te in ((x_start, last.time), (x_end, state.time)))
         before = adapter.axial_corrections
         corrections = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, adapter.air_q_factor,
                                        adapter.thrust_model_scale, before, mach)

@@ -509,8 +509,8 @@ class BranchPool:
       ``polish_flown_retry_max_iter``) re-solves the same unpolished plan with a larger barrier, under the
       same rule, and if that fails too, a third (``polish_flown_adaptive``, on by default:
       :func:`flown_polish_adaptive_options`, cap ``polish_flown_adaptive_max_iter``) with the adaptive
-      barrier update; if none is accepted the unpolished plan is flown and every attempt is recorded. Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By
-      default (``polish_feeds_back=False``) the pool's branches and library keep the unpolished plan, so the
+      barrier update; if none is accepted the unpolished plan is flown and every attempt is recorded.
+      Unlike the ``polishers`` above, this re-solve is meant to stay at the point. By default (``polish_feeds_back=False``) the pool's branches and library keep the unpolished plan, so the
       pool's search is exactly the one without the polish and only the flown plan changes;
       ``polish_feeds_back=True`` puts the polished plan in their place.
 
@@ -564,6 +564,10 @@ class BranchPool:
         self.flown_adaptive_polisher = (Solver(realtime.transcribed, real_time_solver_options(),
                                                flown_polish_adaptive_options())
                                         if polish_flown and polish_flown_adaptive else None)
+        # the attempts in the order they are tried, (instance, iteration cap)
+        self._flown_polish_ladder = [(solver, cap) for solver, cap in (
+            (self.flown_polisher, polish_flown_max_iter), (self.flown_retry_polisher, polish_flown_retry_max_iter),
+            (self.flown_adaptive_polisher, polish_flown_adaptive_max_iter)) if solver is not None]
         self.plans: list[Solution] = []          # distinct branches, the leader first
         self.misses: dict[int, int] = {}         # id(plan) -> consecutive failed re-solves
         self.library: list[tuple[float, Solution]] = []   # (start time, flown plan) of earlier steps
@@ -636,19 +640,14 @@ class BranchPool:
         ``return_status`` (IPOPT's own string), ``iterations``, ``cpu_s``, ``wall_s``, ``slew_change_s``,
         ``accepted``), and over them: ``status``/``return_status`` of the last attempt, ``iterations``/
         ``cpu_s``/``wall_s`` summed, ``slew_change_s`` of the last attempt (polished minus planned slew
-        time). The second attempt (:func:`flown_polish_retry_options`, cap ``polish_flown_retry_max_iter``)
-        starts from the same unpolished plan and runs only when the first is not accepted."""
+        time). Each later attempt (:func:`flown_polish_retry_options`, then :func:`flown_polish_adaptive_options`)
+        starts from the same unpolished plan and runs only when the ones before it were not accepted."""
         record = {"attempted": False, "polished": False, "attempt": None, "attempts": [], "status": None,
                   "return_status": None, "iterations": 0, "cpu_s": 0.0, "wall_s": 0.0, "slew_change_s": 0.0}
         if self.flown_polisher is None or planned.status is SolveStatus.SOLVED:
             return planned, record
         flown = planned
-        tries = [(self.flown_polisher, self.polish_flown_max_iter)]
-        if self.flown_retry_polisher is not None:
-            tries.append((self.flown_retry_polisher, self.polish_flown_retry_max_iter))
-        if self.flown_adaptive_polisher is not None:
-            tries.append((self.flown_adaptive_polisher, self.polish_flown_adaptive_max_iter))
-        for number, (solver, cap) in enumerate(tries, start=1):
+        for number, (solver, cap) in enumerate(self._flown_polish_ladder, start=1):
             set_slew_window(solver, t0)
             started = time.process_time()
             polished = solver.solve(planned, warm=True, max_iter=cap, costates=False)
@@ -896,6 +895,5 @@ def real_time_sweep(start_times, realtime: RealTimeSlew | None = None, *, first:
 
 __all__ = ["SlewStudy", "SweepResult", "SweepRecord", "translated_guess", "slew_structure", "orbit_start_times",
            "field_maximum_time", "RealTimeSlew", "real_time_sweep", "slew_time", "real_time_solver_options",
-           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "flown_polish_retry_options", "flown_polish_adaptive_options",
-           "COLD_DURATIONS_S", "BranchPool",
-           "set_slew_window"]
+           "real_time_warm_options", "pool_warm_options", "flown_polish_options", "flown_polish_retry_options",
+           "flown_polish_adaptive_options", "COLD_DURATIONS_S", "BranchPool", "set_slew_window"]
