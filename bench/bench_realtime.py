@@ -7,6 +7,8 @@ I-IV next to ours, and a dispersed sweep.
         [--air-data on|off|both] [--axial on|off|both] [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py speed    # ms per iteration, and the --budget-scale
+        that emulates the machine the timing targets were met on (then: cases/dispersed --budget-scale K)
 
 Prints for every flight the thesis-format figures, max q / acceleration between nodes, solve-time median
 and p99 (wall and CPU), deadline misses (re-solves whose wall time exceeded the budget = the compensated
@@ -40,6 +42,10 @@ from ps_guidance.flight.reference import (NOMINAL_MODEL, basin_optimum, converge
                                           long_coast_optimum, model_of)
 
 REA_CPU_PER_RESOLVE_S = 74.0      # Rea (2001) Ch. 8: CPU per 10-iteration re-optimisation (74-93 s)
+# The machine the real-time targets were met on (sessions 3-7): 5.5 ms per IPOPT iteration of the
+# ours-IV-coast re-solves over the first 30 s, measured without the axial-force parameters; they cost +16 %
+# per iteration (session 9). Derived, not measured on one run: the ``speed`` verb's reference.
+REFERENCE_MS_PER_ITERATION = 5.5 * 1.16
 
 
 def load() -> str:
@@ -47,11 +53,14 @@ def load() -> str:
     return f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} on {os.cpu_count()} CPUs"
 
 
-def targets(report, reference, clock: str = "wall") -> dict:
+def targets(report, reference, clock: str = "wall", budget_scale: float = 1.0) -> dict:
     """The issue's targets; ``reference`` = the mass yardstick (see :func:`yardsticks`). ``clock``: the
-    re-plan times judged are wall (``"wall"``) or CPU (``"thread_cpu"``: the deadline clock of the run)."""
-    median = report.replan_cpu_median_s if clock == "thread_cpu" else report.replan_wall_median_s
-    p99 = report.replan_cpu_p99_s if clock == "thread_cpu" else report.replan_wall_p99_s
+    re-plan times judged are wall (``"wall"``) or CPU (``"thread_cpu"``: the deadline clock of the run).
+    With a ``budget_scale`` (see :func:`with_clock`) the times are divided by it and the keys say so: the
+    emulated machine's times, not measured ones."""
+    median = (report.replan_cpu_median_s if clock == "thread_cpu" else report.replan_wall_median_s) / budget_scale
+    p99 = (report.replan_cpu_p99_s if clock == "thread_cpu" else report.replan_wall_p99_s) / budget_scale
+    emulated = "" if budget_scale == 1.0 else f" (times / {budget_scale:g}, emulated)"
     return {
         "|dh| < 100 m": abs(report.altitude_error_m) < 100.0,
         "|dv| < 0.5 m/s": abs(report.speed_error_m_s) < 0.5,
@@ -59,8 +68,8 @@ def targets(report, reference, clock: str = "wall") -> dict:
         "|di| < 0.001 deg": abs(report.inclination_error_deg) < 1e-3,
         "mass within 0.5 % of optimum": abs(report.final_mass_fraction / reference - 1.0) < 5e-3,
         "max q <= 1.01 q_max": report.max_q_pa <= 1.01 * 15_000.0,
-        "p99 <= 200 ms": p99 <= 0.2,
-        "median <= 50 ms": median <= 0.05,
+        "p99 <= 200 ms" + emulated: p99 <= 0.2,
+        "median <= 50 ms" + emulated: median <= 0.05,
         "no deadline misses": report.deadline_misses == 0,
     }
 
@@ -78,9 +87,20 @@ def yardsticks(aero: str, report, model: tuple = NOMINAL_MODEL) -> dict:
             "vs_best_pct": 100 * (report.final_mass_fraction / best.mass_fraction - 1)}
 
 
-def with_clock(case, clock: str):
-    """``case`` with its engine's deadline measured on ``clock`` ("wall" or "thread_cpu"; see EngineConfig)."""
-    return replace(case, engine=replace(case.engine, deadline_clock=clock))
+def with_clock(case, clock: str, budget_scale: float = 1.0):
+    """``case`` with its engine's deadline measured on ``clock`` ("wall" or "thread_cpu"; see EngineConfig),
+    and its re-plan budget times ``budget_scale`` ("untimed" clock: no budget at all, as Rea's optimizer).
+
+    Why a scale: the offline simulator flies each plan from t_k + latency whatever the compute took, so the
+    budget only decides where re-solves are cut. Scaled by this machine's measured slowdown per IPOPT
+    iteration (``speed`` prints it), the cuts are those of a machine that much faster: the same iterations
+    fit in the budget. The latency, and so the flown timeline, is unchanged."""
+    if clock == "untimed":
+        return replace(case, wall_budget_s=None)
+    if budget_scale <= 0.0:
+        raise ValueError(f"budget_scale must be positive, not {budget_scale}")
+    budget = None if case.wall_budget_s is None else case.wall_budget_s * budget_scale
+    return replace(case, wall_budget_s=budget, engine=replace(case.engine, deadline_clock=clock))
 
 
 def without_air_data(case):
@@ -99,19 +119,20 @@ VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
 
 
 def _fly_report(args):
-    name, seed, clock, variant = args
-    case = VARIANTS[variant](with_clock(case_named(name, seed), clock))
+    name, seed, clock, variant, budget_scale = args
+    case = VARIANTS[variant](with_clock(case_named(name, seed), clock, budget_scale))
     result = fly(case)
     return report_of(result), result.engine.problem.air_density_scale, case.air_data is not None
 
 
-def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tuple[str, ...]) -> dict:
+def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tuple[str, ...],
+              budget_scale: float = 1.0) -> dict:
     """Fly ``base`` dispersed for every seed (and variant, :data:`VARIANTS`: with / without air data, with /
     without the axial-force estimate); per-flight JSON lines as they land, then per variant the medians, worst
     cases and targets met, and with two variants the paired per-seed differences (same seed = same truth, winds
     and navigation noise)."""
     aero = "tabular" if "IV" in base else "simplified"
-    flights = [(base, seed, clock, variant) for seed in seeds for variant in variants]
+    flights = [(base, seed, clock, variant, budget_scale) for seed in seeds for variant in variants]
     pool = None
     if jobs > 1:
         import multiprocessing
@@ -119,10 +140,10 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
     flown = pool.imap(_fly_report, flights) if pool is not None else map(_fly_report, flights)
     results: dict[str, list] = {v: [] for v in variants}
     try:
-        for (_, seed, _, variant), (report, estimate, air) in zip(flights, flown):   # printed as each flight lands
+        for (_, seed, _, variant, _), (report, estimate, air) in zip(flights, flown):   # printed as each flight lands
             truth = case_named(base, seed).dispersions
             mark = yardsticks(aero, report, model_of(truth))
-            met = targets(report, mark["basin_optimum"], clock)
+            met = targets(report, mark["basin_optimum"], clock, budget_scale)
             results[variant].append((seed, report, mark, met, estimate, truth.density_scale, air))
             print(json.dumps({"seed": seed, "variant": variant, "truth_density_scale": truth.density_scale,
                               "estimated_density_scale": estimate, **report.to_json(), "yardsticks": mark,
@@ -171,17 +192,31 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
 
 
 
-def run_cases(names, with_reference=True, clock="wall"):
+def speed(seconds: float = 30.0) -> float:
+    """ms per IPOPT iteration (IPOPT wall time over iterations) of the untimed ours-IV-coast re-solves over the
+    first ``seconds``, and the budget scale that emulates the reference machine on this one."""
+    case = replace(case_named("ours-IV-coast"), wall_budget_s=None)
+    records = [r for r in fly(case, stop_time=seconds).engine.records if r.solved][1:]   # [0]: pre-flight
+    iterations = np.array([r.iterations for r in records])
+    times = np.array([r.solve_time_s for r in records])
+    ms = 1e3 * times.sum() / iterations.sum()
+    print(f"speed: {len(records)} re-solves, median {np.median(iterations):.0f} it, {1e3 * np.median(times):.1f} ms; "
+          f"{ms:.2f} ms per iteration; reference {REFERENCE_MS_PER_ITERATION:.2f} ms: --budget-scale "
+          f"{ms / REFERENCE_MS_PER_ITERATION:.2f} ({load()})", flush=True)
+    return ms
+
+
+def run_cases(names, with_reference=True, clock="wall", budget_scale=1.0):
     out = []
     for name in names:
-        print(f"# {name} ({load()}, deadline clock {clock})", flush=True)
-        report = report_of(fly(with_clock(case_named(name), clock), progress=True))
+        print(f"# {name} ({load()}, deadline clock {clock}, budget x {budget_scale:g})", flush=True)
+        report = report_of(fly(with_clock(case_named(name), clock, budget_scale), progress=True))
         marks = yardsticks(case_named(name).truth_aero, report) if with_reference else None
         reference = marks["basin_optimum"] if marks else None
         print(format_table(report, reference), flush=True)
         if marks is not None and name.startswith("ours"):
             print("mass yardsticks:", json.dumps(marks), flush=True)
-            print("targets:", targets(report, reference, clock), flush=True)
+            print("targets:", targets(report, reference, clock, budget_scale), flush=True)
         print(json.dumps(report.to_json()), flush=True)
         out.append(report)
     return out
@@ -275,7 +310,7 @@ def _primal_only(solution):
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve"))
+    parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve", "speed"))
     parser.add_argument("--points", type=int, nargs="*", default=[20, 30, 40])
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--cases", nargs="*", default=["rea-I", "rea-II", "rea-III", "rea-IV", "ours-III", "ours-IV"])
@@ -284,8 +319,12 @@ def main() -> int:
     parser.add_argument("--base", default="ours-IV-dispersed")
     parser.add_argument("--periods", type=float, nargs="*", default=[1.0, 0.5, 0.25])
     parser.add_argument("--period-case", default="ours-IV", help="period: the case whose cycle is swept")
-    parser.add_argument("--clock", choices=("wall", "thread_cpu"), default="wall",
-                        help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine)")
+    parser.add_argument("--clock", choices=("wall", "thread_cpu", "untimed"), default="wall",
+                        help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine; "
+                             "untimed: no re-plan budget, deterministic)")
+    parser.add_argument("--budget-scale", type=float, default=1.0,
+                        help="cases/dispersed: re-plan budget times this (the latency is unchanged): emulates a "
+                             "machine this much faster per IPOPT iteration; measure it with the 'speed' verb")
     parser.add_argument("--jobs", type=int, default=1, help="dispersed: flights in parallel processes")
     parser.add_argument("--air-data", choices=("on", "off", "both"), default="on",
                         help="dispersed: fly with the vehicle's air data (guidance estimates the air), without, or "
@@ -294,9 +333,11 @@ def main() -> int:
                         help="dispersed: fly with the in-flight axial-force estimate (on, the default), without, or "
                              "both (paired); with air data. Overrides --air-data")
     args = parser.parse_args()
-    print(load(), "deadline clock", args.clock)
-    if args.what == "cases":
-        run_cases(args.cases, clock=args.clock)
+    print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
+    if args.what == "speed":
+        speed()
+    elif args.what == "cases":
+        run_cases(args.cases, clock=args.clock, budget_scale=args.budget_scale)
     elif args.what == "resolve":
         resolve(tuple(args.points), args.repeat)
     elif args.what == "dispersed":
@@ -306,7 +347,7 @@ def main() -> int:
         if args.axial is not None:
             variants = {"both": ("with axial estimate", "without axial estimate"), "on": ("with axial estimate",),
                         "off": ("without axial estimate",)}[args.axial]
-        dispersed(args.base, seeds, args.clock, args.jobs, variants)
+        dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:
         for period in args.periods:

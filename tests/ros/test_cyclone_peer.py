@@ -20,8 +20,17 @@ def test_cyclone_client_reads_guidance_commands_off_the_wire():
         reader.wait_for_line("CYCLONE_READY", 60.0)
         # Lockstep waits for guidance; the Cyclone reader sees the commands it publishes.
         with running(("guidance", guidance_argv(command_rate_hz=20.0)),
-                     ("sim", sim_argv(t_final_s=100.0, mode="realtime", speed=4.0))):
-            done = reader.wait_for_line("CYCLONE_DONE", 120.0)
+                     ("sim", sim_argv(t_final_s=100.0, mode="realtime", speed=4.0))) as procs:
+            try:
+                done = reader.wait_for_line("CYCLONE_DONE", 120.0)
+            except (TimeoutError, RuntimeError) as error:
+                # Seen once in a full suite (sessions 7 and 10), never alone: the reader got only WAITING
+                # commands, i.e. the guidance node never had a state from the sim (Fast DDS to Fast DDS, on
+                # rmw's SHM + UDP transports). Say what each process printed, to tell a sim that did not
+                # publish from a guidance node that did not match it.
+                raise AssertionError(f"{error}\n" + "\n".join(
+                    f"--- {p.name} (pid {p.pid}, rc {p.proc.poll()}), last output:\n" + "\n".join(p.all_lines[-15:])
+                    for p in (*procs, reader))) from error
     finally:
         reader.stop()
     samples = [json.loads(line) for line in reader.all_lines if line.startswith("{")]
