@@ -214,6 +214,20 @@ def main(args: list[str] | None = None) -> int:
                         timeouts += 1
                         log.warning(f"no command for state {sequence} within {p['command_timeout_s']} s",
                                     throttle_duration_sec=2.0)
+                elif sequence == 1:
+                    # Real time gives guidance one cycle to answer each state, but discovery is not symmetric
+                    # in time: the sim can see guidance's state reader before that reader has matched the sim's
+                    # writer, and a state published then is lost. Seen 1 run in ~15 when a Cyclone DDS peer
+                    # joined at the same moment (Fast DDS logged "Inconsistent TypeObject" for its types and
+                    # matched late): the sim stopped at state 1, "guidance is not flying". So the first state is
+                    # repeated until guidance answers it (bounded), and the real-time clock starts then.
+                    handshake_deadline = time.monotonic() + p["startup_timeout_s"]
+                    while (cmd := self.wait_for_command(1, 0.5)) is None:
+                        if time.monotonic() > handshake_deadline or not rclpy.ok():
+                            raise TimeoutError(f"guidance did not answer the first state within "
+                                               f"{p['startup_timeout_s']} s")
+                        self.publish_state(t, x, 1)
+                    wall_start = time.monotonic() - p["cycle_s"] / p["speed"]
                 else:
                     target_wall = wall_start + (t - t_start + p["cycle_s"]) / p["speed"]
                     time.sleep(max(0.0, target_wall - time.monotonic()))

@@ -60,6 +60,12 @@ class GuidanceSession:
         reason = state.invalid_reason()
         if reason is None and state.frame_id != self.frame_id:
             reason = f"wrong frame: {state.frame_id!r}, expected {self.frame_id!r}"
+        if (reason is None and self.last_state is not None and self.last_command is not None
+                and state.sequence == self.last_state.sequence and state.time == self.last_state.time):
+            # the same state again (a publisher re-sending the state it waits on, e.g. the real-time sim's
+            # start-up handshake): not news, and not out of order; answered with the command already given
+            self.last_state_clock = clock_s
+            return self.last_command
         if reason is None and self.last_state is not None and state.time <= self.last_state.time:
             reason = (f"out of order: time {state.time:.6f} s not after the last accepted "
                       f"{self.last_state.time:.6f} s")

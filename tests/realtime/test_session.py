@@ -74,3 +74,14 @@ def test_attitude_points_body_x_along_direction():
         # Hamilton rotation matrix applied to body +X (first column)
         first_column = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)])
         np.testing.assert_allclose(first_column, d, atol=1e-12)
+
+
+def test_the_same_state_again_is_answered_with_the_last_command_not_rejected():
+    # the real-time sim repeats its first state until guidance answers it (start-up handshake)
+    s = session()
+    first = s.on_state(state(1.0, 1), 0.0)
+    again = s.on_state(state(1.0, 1), 0.5)
+    assert again is first and again.status is CommandStatus.OK and not s.rejected
+    assert s.on_tick(1.2).status is CommandStatus.OK                    # the repeat refreshed the state's age
+    # same time under a new sequence is still out of order
+    assert s.on_state(state(1.0, 2), 0.6).status is CommandStatus.INVALID_STATE

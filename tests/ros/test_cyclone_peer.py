@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ps_guidance.ros.processes import ManagedProcess
-from tests.ros.helpers import guidance_argv, node_env, running, sim_argv
+from tests.ros.helpers import guidance_argv, node_env, running, sim_argv, wait_until
 
 READER = str(Path(__file__).with_name("cyclone_reader.py"))
 
@@ -20,25 +20,34 @@ def _outputs(processes) -> str:
                      for p in processes)
 
 
-def test_cyclone_client_reads_guidance_commands_off_the_wire():
-    reader = ManagedProcess("cyclone", [sys.executable, READER, "--count", "60", "--timeout", "90"], node_env())
-    procs = []
+def test_cyclone_client_reads_guidance_commands_off_the_wire(ros_node):
+    from ps_guidance_msgs.msg import GuidanceCommand
+
+    flying = []
+    ros_node.create_subscription(GuidanceCommand, "/guidance/command",
+                                 lambda msg: flying.append(msg.status) if msg.status != 7 else None, 100)
+    procs, reader = [], None
     try:
-        reader.wait_for_line("CYCLONE_READY", 60.0)
-        # The Cyclone reader sees the commands guidance publishes, WAITING until the sim's first state.
         with running(("guidance", guidance_argv(command_rate_hz=20.0)),
                      ("sim", sim_argv(t_final_s=100.0, mode="realtime", speed=4.0))) as procs:
+            # The Cyclone reader joins once guidance flies. Joining while the Fast DDS participants were still
+            # discovering each other, it stalled them about 1 run in 15 (sessions 7, 10, 11): Fast DDS logged
+            # "Inconsistent TypeObject" for Cyclone's GuidanceCommand type, and then the sim never matched the
+            # guidance's command writer (or the guidance the sim's state writer). A known limit of Fast DDS
+            # 3.2.3 with Cyclone 11.0.1, written in the README; what this test checks is the wire format.
+            assert wait_until(lambda: len(flying) > 0, 60.0), f"guidance never flew\n{_outputs(procs)}"
+            reader = ManagedProcess("cyclone", [sys.executable, READER, "--count", "60", "--timeout", "60"],
+                                    node_env())
+            reader.wait_for_line("CYCLONE_READY", 60.0)
             try:
-                done = reader.wait_for_line("CYCLONE_DONE", 120.0)
+                done = reader.wait_for_line("CYCLONE_DONE", 90.0)
             except (TimeoutError, RuntimeError) as error:
                 raise AssertionError(f"{error}\n{_outputs((*procs, reader))}") from error
     finally:
-        reader.stop()
+        if reader is not None:
+            reader.stop()
     samples = [json.loads(line) for line in reader.all_lines if line.startswith("{")]
     assert int(done.split()[1]) == len(samples)
-    # Seen in full suites only (sessions 7, 10, 11), never alone: the reader got only WAITING commands for its
-    # 90 s, i.e. the guidance node never had a state from the sim (Fast DDS to Fast DDS, on rmw's SHM + UDP
-    # transports), while Cyclone did get the guidance's commands. Say what each process printed.
     flying = [s for s in samples if s["status"] != 7]
     assert len(flying) >= 60, (f"{len(flying)} non-WAITING commands of {len(samples)} (domain "
                                f"{os.environ['ROS_DOMAIN_ID']})\n{_outputs((*procs, reader))}")
@@ -53,4 +62,5 @@ def test_cyclone_client_reads_guidance_commands_off_the_wire():
     for s in burning:
         assert s["thrust"] == pytest.approx(15_000.0)
         np.testing.assert_allclose(s["direction"], [1.0, 0.0, 0.0], atol=1e-9)   # launch site on +X: straight up
-    assert all(s["status"] in (0, 5, 7) for s in samples)    # OK, COAST, or WAITING before the first state
+    unexpected = [(s["status"], s["reason"]) for s in samples if s["status"] not in (0, 5, 7)]
+    assert not unexpected, unexpected[:5]                    # OK, COAST, or WAITING before the first state
