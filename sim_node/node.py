@@ -217,7 +217,7 @@ def main(args: list[str] | None = None) -> int:
                 elif sequence == 1:
                     # Real time gives guidance one cycle to answer each state, but discovery is not symmetric
                     # in time: the sim can see guidance's state reader before that reader has matched the sim's
-                    # writer, and a state published then is lost. Seen 1 run in ~15 when a Cyclone DDS peer
+                    # writer, and a state published then is lost. Seen when a Cyclone DDS peer
                     # joined at the same moment (Fast DDS logged "Inconsistent TypeObject" for its types and
                     # matched late): the sim stopped at state 1, "guidance is not flying". So the first state is
                     # repeated until guidance answers it (bounded), and the real-time clock starts then.

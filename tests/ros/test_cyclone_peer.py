@@ -31,7 +31,7 @@ def test_cyclone_client_reads_guidance_commands_off_the_wire(ros_node):
         with running(("guidance", guidance_argv(command_rate_hz=20.0)),
                      ("sim", sim_argv(t_final_s=100.0, mode="realtime", speed=4.0))) as procs:
             # The Cyclone reader joins once guidance flies. Joining while the Fast DDS participants were still
-            # discovering each other, it stalled them about 1 run in 15 (sessions 7, 10, 11): Fast DDS logged
+            # discovering each other, it stalled them in 3 of 21 runs (sessions 7, 10, 11): Fast DDS logged
             # "Inconsistent TypeObject" for Cyclone's GuidanceCommand type, and then the sim never matched the
             # guidance's command writer (or the guidance the sim's state writer). A known limit of Fast DDS
             # 3.2.3 with Cyclone 11.0.1, written in the README; what this test checks is the wire format.
