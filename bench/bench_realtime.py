@@ -195,7 +195,7 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
 def speed(seconds: float = 30.0) -> float:
     """ms per IPOPT iteration (IPOPT wall time over iterations) of the untimed ours-IV-coast re-solves over the
     first ``seconds``, and the budget scale that emulates the reference machine on this one."""
-    case = replace(case_named("ours-IV-coast"), wall_budget_s=None)
+    case = with_clock(case_named("ours-IV-coast"), "untimed")
     records = [r for r in fly(case, stop_time=seconds).engine.records if r.solved][1:]   # [0]: pre-flight
     iterations = np.array([r.iterations for r in records])
     times = np.array([r.solve_time_s for r in records])
