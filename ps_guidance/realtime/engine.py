@@ -21,7 +21,9 @@ Each ``replan``:
    their bounds when the early exit stops the solve; the single-phase ascent: 1e-5 / 1e-6).
 4. **Deadline**: IPOPT gets the wall budget left after steps 1–3 (checked every iteration). On timeout,
    failure, or an unusable state the engine keeps flying the previous plan and says so
-   (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing. With a
+   (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing. Before it
+   falls back, a timed-out re-solve whose last iterate is within ``deadline_feasibility_tol`` is flown instead
+   (NEAR_FEASIBLE: a fresh, nearly consistent plan beats a stale one). With a
    valid state the fallback is made safe for the path limit: the adapter returns a thrust scale that keeps
    q within the limit over ``fallback_horizon_s`` from the predicted state, and the previous plan is flown
    with it (the reason says so).
@@ -44,7 +46,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -117,6 +119,14 @@ class EngineConfig:
     recovery_switch_fraction : with a wall budget and a recovery instance, a re-solve with no flyable iterate
         by this fraction of the budget is stopped, and the rest of the budget goes to the same warm start on
         the recovery instance (its first feasible iterate is flown). None: no switch within a cycle.
+    deadline_feasibility_tol : with a wall budget, a re-solve that reaches its hard limit with no iterate
+        feasible to ``feasibility_tol`` flies its last iterate instead of the previous plan when that iterate's
+        scaled violation is within this looser tolerance (solver status NEAR_FEASIBLE). The iterate is each
+        instance's least-violating one (``Solver.solve(least_violating_at_limit=True)``), and with the recovery
+        switch the better of the two instances'. Why: a miss flies a plan one or two cycles
+        old; probes of capped real-time iterates (docs/realtime.md, session 12) found iterates at 1e-3
+        commanding within 0.05 deg of the converged plan's attitude, where the stale plan was 0.03-0.26 deg
+        off. None: only ``feasibility_tol`` makes a plan flyable.
     """
 
     latency_s: float = 0.0
@@ -144,6 +154,7 @@ class EngineConfig:
     deadline_clock: str = "wall"
     recover_after_failure: bool = True
     recovery_switch_fraction: float | None = None
+    deadline_feasibility_tol: float | None = None
 
 
 @dataclass(frozen=True)
@@ -281,10 +292,12 @@ class GuidanceEngine:
                     and self.config.recovery_switch_fraction is not None):
                 switch = max(self.config.recovery_switch_fraction * wall_budget_s
                              - (self._clock() - self._clock_started), 1e-3)
+            keep = self.config.deadline_feasibility_tol is not None    # a timed-out iterate may be flown
             solution = adapter.solver.solve(guess, max_wall_time=remaining if switch is None else min(remaining, switch),
                                             max_iter=self.config.max_iter, feasible_after=soft,
                                             feasibility_tol=self.config.feasibility_tol, clock=self._clock,
-                                            costates=False, recovery=recovery)
+                                            costates=False, recovery=recovery, least_violating_at_limit=keep)
+            stopped = [solution]
             if switch is not None and switch < remaining and solution.status == SolveStatus.TIME_LIMIT:
                 # no flyable iterate by the switch: the rest of the budget goes to the recovery instance
                 left = wall_budget_s - reserve - (self._clock() - self._clock_started)
@@ -292,7 +305,14 @@ class GuidanceEngine:
                     recovery = True
                     solution = adapter.solver.solve(guess, max_wall_time=left, max_iter=self.config.max_iter,
                                                     feasible_after=0.0, feasibility_tol=self.config.feasibility_tol,
-                                                    clock=self._clock, costates=False, recovery=True)
+                                                    clock=self._clock, costates=False, recovery=True,
+                                                    least_violating_at_limit=keep)
+                    stopped.append(solution)
+            if solution.status == SolveStatus.TIME_LIMIT:
+                near = self._near_feasible(stopped)
+                if near is not None:
+                    recovery = recovery and near is solution
+                    solution = replace(near, status=SolveStatus.NEAR_FEASIBLE)
             capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
                          and np.isfinite(solution.objective))
             self._recovering = not (solution.usable or capped_ok)
@@ -306,6 +326,10 @@ class GuidanceEngine:
             elif solution.status == SolveStatus.FEASIBLE:
                 note = (f"feasible iterate at the soft deadline ({solution.iterations} it, "
                         f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
+            elif solution.status == SolveStatus.NEAR_FEASIBLE:
+                note = (f"near-feasible iterate at the hard limit ({solution.iterations} it, violation "
+                        f"{solution.max_violation:.1e} <= {self.config.deadline_feasibility_tol:.0e}; not yet "
+                        f"feasible to {self.config.feasibility_tol:.0e})")
             else:
                 note = f"capped iterate ({solution.iterations} it, not converged)"
             if recovery:
@@ -343,6 +367,19 @@ class GuidanceEngine:
         return plan.command(t)
 
     # ---- internals --------------------------------------------------------------------------------
+    def _near_feasible(self, stopped):
+        """The least-violating of the iterates a timed-out re-solve stopped on, if it is within
+        ``deadline_feasibility_tol`` and finite; else None (the previous plan is flown)."""
+        tol = self.config.deadline_feasibility_tol
+        if tol is None:
+            return None
+        candidates = [s for s in stopped if s.status == SolveStatus.TIME_LIMIT and np.isfinite(s.objective)
+                      and np.isfinite(s.max_violation) and np.all(np.isfinite(s.nlp.x))]
+        if not candidates:
+            return None
+        best = min(candidates, key=lambda s: s.max_violation)
+        return best if best.max_violation <= tol else None
+
     def _status_of(self, solution) -> CommandStatus:
         relaxation = self.problem.relaxation(solution)
         return CommandStatus.INFEASIBLE_RELAXED if relaxation > self.config.relaxation_tolerance else CommandStatus.OK

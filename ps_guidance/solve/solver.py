@@ -125,12 +125,17 @@ class _LimitCallback(ca.Callback):
         self.calls = 0
         self.stop_reason: SolveStatus | None = None
         self.last_violation = math.nan
+        self.keep_least_violating = False
+        self.least_violating: tuple | None = None    # (violation, x, g, lam_x, lam_g) of the best iterate so far
         self.clock = time.perf_counter
         self.construct("iteration_limits", {})
 
     def reset(self, max_iter: int | None, max_wall_time: float | None, feasible_after: float | None = None,
-              feasibility_tol: float = 1e-6, bounds=None, clock=time.perf_counter) -> None:
+              feasibility_tol: float = 1e-6, bounds=None, clock=time.perf_counter,
+              keep_least_violating: bool = False) -> None:
         self.clock = clock
+        self.keep_least_violating = keep_least_violating
+        self.least_violating = None
         now = clock()
         self.max_iter = max_iter
         self.deadline = None if max_wall_time is None else now + max_wall_time
@@ -172,6 +177,10 @@ class _LimitCallback(ca.Callback):
             self.stop_reason = SolveStatus.MAX_ITER
             return [1]
         now = self.clock()
+        if self.keep_least_violating:
+            violation = self._violation(arg)
+            if self.least_violating is None or violation < self.least_violating[0]:
+                self.least_violating = (violation, *(np.array(arg[i], dtype=float).ravel() for i in (0, 2, 3, 4)))
         if self.soft_deadline is not None and now >= self.soft_deadline and self.calls > 1:
             # past the soft deadline: the first iterate that meets the constraints is a flyable plan
             self.last_violation = self._violation(arg)
@@ -309,7 +318,8 @@ class Solver:
     def solve(self, guess: Solution | Guess | None = None, *, warm: bool | None = None,
               max_iter: int | None = None, max_wall_time: float | None = None,
               feasible_after: float | None = None, feasibility_tol: float = 1e-6,
-              clock=None, costates: bool = True, recovery: bool = False) -> Solution:
+              clock=None, costates: bool = True, recovery: bool = False,
+              least_violating_at_limit: bool = False) -> Solution:
         """Solve with the current bounds/parameters.
 
         guess : None (the problem's own guess), a previous :class:`Solution` (same NLP: its raw
@@ -322,6 +332,10 @@ class Solver:
             shared machine may pass ``time.thread_time``).
         costates : compute costates with the closure step and the Hamiltonian (skip in tight loops).
         recovery : a warm solve runs on the recovery instance (``recovery_options``), if one was built.
+        least_violating_at_limit : a solve stopped by ``max_wall_time`` returns its least-violating iterate
+            (primal and dual) instead of the last one. Why: near the hard limit IPOPT's iterates can move away
+            from feasibility again (a line search after a barrier update), and a real-time caller may fly
+            the stopped iterate (``EngineConfig.deadline_feasibility_tol``).
         """
         tp = self.transcribed
         x0, lam_x0, lam_g0 = tp.x0, None, None
@@ -339,12 +353,20 @@ class Solver:
         if use_warm and recovery and self._recovery is not None:
             solver = self._recovery
         self._callback.reset(max_iter, max_wall_time, feasible_after, feasibility_tol,
-                             (self.lbx, self.ubx, self.lbg, self.ubg), clock or time.perf_counter)
+                             (self.lbx, self.ubx, self.lbg, self.ubg), clock or time.perf_counter,
+                             keep_least_violating=least_violating_at_limit)
         started = time.perf_counter()
         result = solver(**arguments)
         elapsed = time.perf_counter() - started
         stats = solver.stats()
+        best = self._callback.least_violating
+        if (least_violating_at_limit and best is not None and self._callback.stop_reason is SolveStatus.TIME_LIMIT
+                and best[0] < self._violation_of(result)):
+            result = dict(result, x=best[1], g=best[2], lam_x=best[3], lam_g=best[4])
         return self._extract(result, stats, elapsed, use_warm, costates)
+
+    def _violation_of(self, result) -> float:
+        return self._callback._violation((result["x"], None, result["g"]))
 
     def _extract(self, result, stats, elapsed: float, warm: bool, costates: bool) -> Solution:
         tp = self.transcribed

@@ -12,6 +12,8 @@ class SolveStatus(str, Enum):
     MAX_ITER = "MAX_ITER"          # iteration limit (IPOPT's or the per-solve one)
     TIME_LIMIT = "TIME_LIMIT"      # wall-time limit (per-solve) or IPOPT's own time limits
     FEASIBLE = "FEASIBLE"          # stopped at the per-solve soft deadline on a primal-feasible iterate (not optimal)
+    NEAR_FEASIBLE = "NEAR_FEASIBLE"  # stopped at the hard limit on an iterate within a looser tolerance, accepted
+    #                                  as flyable by the real-time engine (EngineConfig.deadline_feasibility_tol)
     INFEASIBLE = "INFEASIBLE"      # local infeasibility detected (the constraints cannot be met)
     FAILED = "FAILED"              # anything else: restoration failure, NaN/Inf, tiny steps, …
 
@@ -22,9 +24,10 @@ class SolveStatus(str, Enum):
 
     @property
     def usable(self) -> bool:
-        """A plan that satisfies the constraints: an optimum, or a feasible iterate stopped at the soft
-        deadline (real-time guidance flies it rather than a stale plan)."""
-        return self.success or self is SolveStatus.FEASIBLE
+        """A plan that satisfies the constraints: an optimum, a feasible iterate stopped at the soft
+        deadline, or a near-feasible one accepted at the hard limit (real-time guidance flies it rather than a
+        stale plan)."""
+        return self.success or self in (SolveStatus.FEASIBLE, SolveStatus.NEAR_FEASIBLE)
 
 
 _IPOPT_STATUS = {

@@ -1,6 +1,7 @@
 """The solver's soft deadline: past it, a solve stops at the first primal-feasible iterate (FEASIBLE)."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from ps_guidance.problems import goddard_cops
@@ -52,3 +53,30 @@ def test_a_warm_solve_runs_on_the_recovery_instance_only_when_asked():
     assert recovered.iterations <= 1 and recovered.status is not SolveStatus.SOLVED
     assert solver.solve(None, warm=False, recovery=True).status is SolveStatus.SOLVED
     assert Solver(transcribe(goddard_cops.setup(), points=20)).recovery_options is None
+
+
+def _stopped_after(solver, iterations: int, **kw):
+    """A cold solve whose hard limit stops it after ``iterations`` iterations, on a clock that ticks once per
+    call (deterministic: the callback reads the clock once per iteration)."""
+    ticks = iter(range(10_000))
+    return solver.solve(None, warm=False, max_wall_time=iterations + 0.5, clock=lambda: float(next(ticks)),
+                        costates=False, **kw)
+
+
+def test_a_solve_stopped_at_its_hard_limit_can_return_its_least_violating_iterate(goddard_solver):
+    # the cold Goddard solve's violation is not monotone: find a stop whose last iterate is worse than an
+    # earlier one, then ask for the least-violating iterate instead
+    last = [_stopped_after(goddard_solver, k) for k in range(1, 16)]
+    assert all(s.status is SolveStatus.TIME_LIMIT for s in last)
+    violations = [s.max_violation for s in last]
+    k = next(i for i in range(1, len(last)) if violations[i] > 2.0 * min(violations[:i]))
+    best = _stopped_after(goddard_solver, k + 1, least_violating_at_limit=True)
+    assert best.status is SolveStatus.TIME_LIMIT and not best.usable
+    assert best.max_violation == pytest.approx(min(violations[:k + 1]), rel=1e-9)
+    assert best.max_violation < 0.5 * violations[k]
+    # primal and dual vectors of that iterate, not of the last one
+    earlier = last[int(np.argmin(violations[:k + 1]))]
+    np.testing.assert_allclose(best.nlp.x, earlier.nlp.x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(best.nlp.lam_g, earlier.nlp.lam_g, rtol=0, atol=1e-9)
+    # a solve that ends normally is never replaced
+    assert goddard_solver.solve(least_violating_at_limit=True).status is SolveStatus.SOLVED

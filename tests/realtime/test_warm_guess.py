@@ -141,3 +141,58 @@ def test_a_re_solve_out_of_time_at_the_switch_hands_the_cycle_to_the_recovery_in
     assert snapshot.status.name in ("OK", "INFEASIBLE_RELAXED")
     assert "recovery instance" in engine.current_plan.reason
     assert not engine._recovering
+
+
+def _timed_out_replan(engine, tol, caps):
+    """One re-plan 1 s after the last state in which both IPOPT instances "run out of time": the ordinary one
+    after ``caps[0]`` iterations, the recovery one after ``caps[1]``; ``deadline_feasibility_tol`` = ``tol``
+    (a function of the two stopped iterates' violations). Returns the snapshot and the two stopped solutions."""
+    solver = engine.problem.solver
+    real_solve, stopped, config = solver.solve, [], engine.config
+
+    def solve(guess, **kw):
+        cap = caps[1] if kw.get("recovery", False) else caps[0]
+        stopped.append(replace(real_solve(guess, **dict(kw, max_iter=cap)), status=SolveStatus.TIME_LIMIT))
+        if len(stopped) == 2:
+            engine.config = replace(config, deadline_feasibility_tol=tol(*(s.max_violation for s in stopped)))
+        return stopped[-1]
+
+    solver.solve = solve
+    try:
+        state = engine._last_measured
+        later = replace(state, time=state.time + 1.0, sequence=state.sequence + 1)
+        snapshot = engine.replan(later, wall_budget_s=10.0)
+    finally:
+        del solver.solve
+        engine.config = config
+    assert len(stopped) == 2
+    return snapshot, stopped
+
+
+def test_a_timed_out_re_solve_flies_its_least_violating_iterate_within_the_deadline_tolerance(boost_replan):
+    engine, _, _ = boost_replan
+    # both iterates within the tolerance: the one with the smaller violation is flown, as NEAR_FEASIBLE
+    snapshot, stopped = _timed_out_replan(engine, lambda a, b: 10.0 * max(a, b), caps=(4, 0))
+    best = min(stopped, key=lambda s: s.max_violation)
+    assert snapshot.status.name in ("OK", "INFEASIBLE_RELAXED")
+    assert snapshot.solver_status == "NEAR_FEASIBLE"
+    assert engine._good.nlp is best.nlp and engine._good.status is SolveStatus.NEAR_FEASIBLE
+    assert "near-feasible iterate at the hard limit" in engine.current_plan.reason
+    assert ("recovery instance" in engine.current_plan.reason) == (best is stopped[1])
+    record = engine.records[-1]
+    assert not record.deadline_missed and record.solver_status == "NEAR_FEASIBLE"
+    assert not engine._recovering
+    print("stopped iterates' violations %.2e (ordinary, 4 it) / %.2e (recovery, 0 it)"
+          % tuple(s.max_violation for s in stopped))
+
+
+def test_a_timed_out_re_solve_beyond_the_deadline_tolerance_falls_back_to_the_previous_plan(boost_replan):
+    engine, _, _ = boost_replan
+    previous = engine.current_plan.snapshot.plan_id
+    snapshot, stopped = _timed_out_replan(engine, lambda a, b: 0.5 * min(a, b), caps=(1, 0))
+    assert snapshot.status.name == "FALLBACK_PREVIOUS_PLAN" and snapshot.plan_id == previous
+    assert engine.records[-1].deadline_missed and engine._recovering
+    # no tolerance at all (the default): the same
+    engine._recovering = False
+    snapshot, _ = _timed_out_replan(engine, lambda a, b: None, caps=(1, 0))
+    assert snapshot.status.name == "FALLBACK_PREVIOUS_PLAN"
