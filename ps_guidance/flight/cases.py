@@ -92,7 +92,8 @@ target this configuration meets; docs/realtime.md, session-6 section."""
 OURS_ENGINE = EngineConfig(latency_s=OURS_LATENCY_S, terminal_time_s=3.0, cutoff_on_target=True, thrust_mode="lgl",
                            attitude_mode="quaternion", coast_threshold=1e-3, soft_deadline_fraction=0.5,
                            feasibility_tol=1e-5, post_solve_reserve_fraction=0.1, estimate_thrust_scale=True,
-                           estimate_air_density=True, estimate_axial_force=True, recovery_switch_fraction=0.55)
+                           estimate_air_density=True, estimate_axial_force=True, recovery_switch_fraction=0.55,
+                           deadline_feasibility_tol=1e-3)
 """Our engine: 0.2 s latency = budget; past half the budget the first iterate feasible to 1e-5 (scaled) is flown
 (soft deadline; measured on the wall clock at load 3.5-3.8: 1e-6 left 232 TIME_LIMIT fallbacks in a flight, 1e-5
 87), 10 % of the budget is kept for
@@ -103,7 +104,10 @@ burn-coast-burn guidance, whose NLP carries it). A re-solve with no flyable iter
 the rest to the recovery instance. It was 40 % (session 6, for fewer misses), until session 11 found that
 setting feeding on itself: a recovery plan's warm start costs the next real-time re-solve 10-18 iterations
 instead of 3-6 (its iterates are not feasible before they converge), so it too missed 40 %, and timed Case IV
-flights flew 150-220 recovery plans, losing 0.15-0.25 points of final mass (docs/realtime.md, session 11)."""
+flights flew 150-220 recovery plans, losing 0.15-0.25 points of final mass (docs/realtime.md, session 11). A
+re-solve still out of time at the hard limit flies its least-violating iterate when that is within 1e-3 (scaled;
+NEAR_FEASIBLE) rather than the stale plan: session 12 measured 18 misses -> 3 in a timed Case IV flight at the
+same final mass, and iterates at 1e-3 commanding within 0.05 deg of the converged attitude."""
 
 OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
 """The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;

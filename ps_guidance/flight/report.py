@@ -51,6 +51,7 @@ class FlightReport:
     replan_cpu_median_s: float
     replan_cpu_p99_s: float
     deadline_misses: int
+    near_feasible_plans: int         # timed-out re-solves flown on their near-feasible iterate (not misses)
     status_counts: dict
     iterations_median: float
     predicted_final_time_s: float
@@ -91,6 +92,7 @@ def report_of(result: FlightResult) -> FlightReport:
         replan_wall_median_s=float(np.median(walls)), replan_wall_p99_s=float(np.percentile(walls, 99)),
         replan_cpu_median_s=float(np.median(cpus)), replan_cpu_p99_s=float(np.percentile(cpus, 99)),
         deadline_misses=int(sum(r.deadline_missed for r in result.engine.records[1:])),
+        near_feasible_plans=int(sum(r.solver_status == "NEAR_FEASIBLE" for r in result.engine.records[1:])),
         status_counts=status_counts(result), iterations_median=float(np.median(iterations)),
         predicted_final_time_s=float(pre.times[-1]),
         predicted_mass_fraction=float(pre.states[-1, m_index]) / vehicle.initial_mass,
@@ -131,7 +133,8 @@ def format_table(report: FlightReport, reference_fraction: float | None = None) 
                  f"p99 {1e3 * report.solve_time_p99_s:.1f} ms (whole re-plan: {1e3 * report.replan_wall_median_s:.1f} / "
                  f"{1e3 * report.replan_wall_p99_s:.1f} ms wall, {1e3 * report.replan_cpu_median_s:.1f} / "
                  f"{1e3 * report.replan_cpu_p99_s:.1f} ms CPU), median iterations {report.iterations_median:.0f}, "
-                 f"deadline misses {report.deadline_misses}, statuses {report.status_counts}")
+                 f"deadline misses {report.deadline_misses} (near-feasible plans flown "
+                 f"{report.near_feasible_plans}), statuses {report.status_counts}")
     return "\n".join(lines)
 
 

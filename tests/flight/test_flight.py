@@ -180,7 +180,7 @@ def test_fly_command_prints_json(monkeypatch, capsys):
     record = json.loads(capsys.readouterr().out)
     for key in ("final_altitude_km", "final_speed_km_s", "eccentricity", "inclination_deg", "final_mass_fraction",
                 "trim_mass_fraction", "final_time_s", "max_q_pa", "max_sensed_accel_g", "cycles",
-                "solve_time_median_s", "solve_time_p99_s", "deadline_misses", "status_counts"):
+                "solve_time_median_s", "solve_time_p99_s", "deadline_misses", "near_feasible_plans", "status_counts"):
         assert key in record
     assert record["cycles"] == 2
 
