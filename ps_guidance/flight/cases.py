@@ -106,8 +106,8 @@ setting feeding on itself: a recovery plan's warm start costs the next real-time
 instead of 3-6 (its iterates are not feasible before they converge), so it too missed 40 %, and timed Case IV
 flights flew 150-220 recovery plans, losing 0.15-0.25 points of final mass (docs/realtime.md, session 11). A
 re-solve still out of time at the hard limit flies its least-violating iterate when that is within 1e-3 (scaled;
-NEAR_FEASIBLE) rather than the stale plan: session 12 measured 18 misses -> 3 in a timed Case IV flight at the
-same final mass, and iterates at 1e-3 commanding within 0.05 deg of the converged attitude."""
+NEAR_FEASIBLE) rather than the stale plan: in session 12's timed flights misses fell from 14-18 to 1-7 (Case IV)
+and from 10 to 1 (Case III), with the final mass unchanged within the run-to-run scatter."""
 
 OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
 """The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;

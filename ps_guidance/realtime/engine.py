@@ -124,9 +124,12 @@ class EngineConfig:
         scaled violation is within this looser tolerance (solver status NEAR_FEASIBLE). The iterate is each
         instance's least-violating one (``Solver.solve(least_violating_at_limit=True)``), and with the recovery
         switch the better of the two instances'. Why: a miss flies a plan one or two cycles
-        old; probes of capped real-time iterates (docs/realtime.md, session 12) found iterates at 1e-3
-        commanding within 0.05 deg of the converged plan's attitude, where the stale plan was 0.03-0.26 deg
-        off. None: only ``feasibility_tol`` makes a plan flyable.
+        old. In timed Case IV/III flights (docs/realtime.md, session 12) 1e-3 turned 14-18 misses into 1-7
+        at the same final mass within the run-to-run scatter. Probes of capped iterates found those at 1e-3
+        within 0.05 deg of the converged attitude in easy cycles (the stale plan 0.03-0.26 deg off); in a
+        hard q-bucket cycle even iterates feasible to 5e-6 were 0.5 deg off (the stale plan 0.19 deg), so
+        feasibility at either tolerance does not make a plan near-optimal. None: only ``feasibility_tol``
+        makes a plan flyable.
     """
 
     latency_s: float = 0.0
