@@ -130,6 +130,9 @@ class EngineConfig:
         hard q-bucket cycle even iterates feasible to 5e-6 were 0.5 deg off (the stale plan 0.19 deg), so
         feasibility at either tolerance does not make a plan near-optimal. None: only ``feasibility_tol``
         makes a plan flyable.
+    stop_before_overrun : with a wall budget, IPOPT's hard limit also stops a re-solve whose next iteration,
+        if as long as its last, would end past the limit (``Solver.solve(stop_before_overrun=True)``). Why:
+        the limit is checked between iterations, and plans delivered one iteration late are misses.
     """
 
     latency_s: float = 0.0
@@ -158,6 +161,7 @@ class EngineConfig:
     recover_after_failure: bool = True
     recovery_switch_fraction: float | None = None
     deadline_feasibility_tol: float | None = None
+    stop_before_overrun: bool = False
 
 
 @dataclass(frozen=True)
@@ -299,7 +303,8 @@ class GuidanceEngine:
             solution = adapter.solver.solve(guess, max_wall_time=remaining if switch is None else min(remaining, switch),
                                             max_iter=self.config.max_iter, feasible_after=soft,
                                             feasibility_tol=self.config.feasibility_tol, clock=self._clock,
-                                            costates=False, recovery=recovery, least_violating_at_limit=keep)
+                                            costates=False, recovery=recovery, least_violating_at_limit=keep,
+                                            stop_before_overrun=self.config.stop_before_overrun)
             stopped = [solution]
             if switch is not None and switch < remaining and solution.status == SolveStatus.TIME_LIMIT:
                 # no flyable iterate by the switch: the rest of the budget goes to the recovery instance
@@ -309,7 +314,8 @@ class GuidanceEngine:
                     solution = adapter.solver.solve(guess, max_wall_time=left, max_iter=self.config.max_iter,
                                                     feasible_after=0.0, feasibility_tol=self.config.feasibility_tol,
                                                     clock=self._clock, costates=False, recovery=True,
-                                                    least_violating_at_limit=keep)
+                                                    least_violating_at_limit=keep,
+                                                    stop_before_overrun=self.config.stop_before_overrun)
                     stopped.append(solution)
             if solution.status == SolveStatus.TIME_LIMIT:
                 near = self._near_feasible(stopped)

@@ -127,16 +127,20 @@ class _LimitCallback(ca.Callback):
         self.last_violation = math.nan
         self.keep_least_violating = False
         self.least_violating: tuple | None = None    # (violation, x, g, lam_x, lam_g) of the best iterate so far
+        self.stop_before_overrun = False
+        self.last_tick: float | None = None
         self.clock = time.perf_counter
         self.construct("iteration_limits", {})
 
     def reset(self, max_iter: int | None, max_wall_time: float | None, feasible_after: float | None = None,
               feasibility_tol: float = 1e-6, bounds=None, clock=time.perf_counter,
-              keep_least_violating: bool = False) -> None:
+              keep_least_violating: bool = False, stop_before_overrun: bool = False) -> None:
         self.clock = clock
         self.keep_least_violating = keep_least_violating
         self.least_violating = None
+        self.stop_before_overrun = stop_before_overrun
         now = clock()
+        self.last_tick = now
         self.max_iter = max_iter
         self.deadline = None if max_wall_time is None else now + max_wall_time
         self.soft_deadline = None if feasible_after is None else now + feasible_after
@@ -177,6 +181,7 @@ class _LimitCallback(ca.Callback):
             self.stop_reason = SolveStatus.MAX_ITER
             return [1]
         now = self.clock()
+        step, self.last_tick = now - self.last_tick, now      # the iteration just completed, on the same clock
         if self.keep_least_violating:
             violation = self._violation(arg)
             if self.least_violating is None or violation < self.least_violating[0]:
@@ -187,7 +192,8 @@ class _LimitCallback(ca.Callback):
             if self.last_violation <= self.feasibility_tol:
                 self.stop_reason = SolveStatus.FEASIBLE
                 return [1]
-        if self.deadline is not None and now >= self.deadline:
+        if self.deadline is not None and (now >= self.deadline
+                                          or (self.stop_before_overrun and now + step >= self.deadline)):
             self.stop_reason = SolveStatus.TIME_LIMIT
             return [1]
         return [0]
@@ -319,7 +325,7 @@ class Solver:
               max_iter: int | None = None, max_wall_time: float | None = None,
               feasible_after: float | None = None, feasibility_tol: float = 1e-6,
               clock=None, costates: bool = True, recovery: bool = False,
-              least_violating_at_limit: bool = False) -> Solution:
+              least_violating_at_limit: bool = False, stop_before_overrun: bool = False) -> Solution:
         """Solve with the current bounds/parameters.
 
         guess : None (the problem's own guess), a previous :class:`Solution` (same NLP: its raw
@@ -336,6 +342,9 @@ class Solver:
             (primal and dual) instead of the last one. Why: near the hard limit IPOPT's iterates can move away
             from feasibility again (a line search after a barrier update), and a real-time caller may fly
             the stopped iterate (``EngineConfig.deadline_feasibility_tol``).
+        stop_before_overrun : ``max_wall_time`` also stops a solve whose next iteration, if it takes as long as
+            the last one, would end past it. Why: the limit is checked between iterations, so a solve otherwise
+            returns up to one iteration late (30-60 ms in hard real-time cycles, session 12).
         """
         tp = self.transcribed
         x0, lam_x0, lam_g0 = tp.x0, None, None
@@ -354,7 +363,7 @@ class Solver:
             solver = self._recovery
         self._callback.reset(max_iter, max_wall_time, feasible_after, feasibility_tol,
                              (self.lbx, self.ubx, self.lbg, self.ubg), clock or time.perf_counter,
-                             keep_least_violating=least_violating_at_limit)
+                             keep_least_violating=least_violating_at_limit, stop_before_overrun=stop_before_overrun)
         started = time.perf_counter()
         result = solver(**arguments)
         elapsed = time.perf_counter() - started

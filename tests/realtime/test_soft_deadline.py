@@ -80,3 +80,16 @@ def test_a_solve_stopped_at_its_hard_limit_can_return_its_least_violating_iterat
     np.testing.assert_allclose(best.nlp.lam_g, earlier.nlp.lam_g, rtol=0, atol=1e-9)
     # a solve that ends normally is never replaced
     assert goddard_solver.solve(least_violating_at_limit=True).status is SolveStatus.SOLVED
+
+
+def test_stop_before_overrun_ends_a_solve_one_iteration_early_rather_than_late(goddard_solver):
+    # one tick per iteration (iteration i ends at tick i + 1) and a limit at k + 0.5, half-way through
+    # iteration k: the plain limit is seen when that iteration ends, half a tick late; the look-ahead stops
+    # before starting it
+    for k in (3, 6):
+        late = _stopped_after(goddard_solver, k)
+        early = _stopped_after(goddard_solver, k, stop_before_overrun=True)
+        assert late.status is early.status is SolveStatus.TIME_LIMIT
+        assert (late.iterations, early.iterations) == (k, k - 1)
+    # a limit never approached leaves the solve alone
+    assert goddard_solver.solve(max_wall_time=60.0, stop_before_overrun=True).status is SolveStatus.SOLVED
