@@ -117,6 +117,18 @@ def test_shifted_guess_rejects_an_unknown_control_interpolation(boost_replan):
         shifted_guess(engine._good, adapter.solver.transcribed.mesh, times, adapter._names(), controls="cubic")
 
 
+def _replan_a_second_later(engine, solve):
+    """``engine.replan`` 1 s after its last state, with its adapter's ``solver.solve`` replaced by ``solve``."""
+    solver = engine.problem.solver
+    solver.solve = solve
+    try:
+        state = engine._last_measured
+        later = replace(state, time=state.time + 1.0, sequence=state.sequence + 1)
+        return engine.replan(later, wall_budget_s=10.0)
+    finally:
+        del solver.solve
+
+
 def test_a_re_solve_out_of_time_at_the_switch_hands_the_cycle_to_the_recovery_instance(boost_replan):
     engine, adapter, _ = boost_replan
     solver = adapter.solver
@@ -130,13 +142,7 @@ def test_a_re_solve_out_of_time_at_the_switch_hands_the_cycle_to_the_recovery_in
             return replace(real_solve(guess, **dict(kw, max_iter=1)), status=SolveStatus.TIME_LIMIT)
         return real_solve(guess, **kw)
 
-    solver.solve = solve
-    try:
-        state = engine._last_measured
-        later = replace(state, time=state.time + 1.0, sequence=state.sequence + 1)
-        snapshot = engine.replan(later, wall_budget_s=10.0)
-    finally:
-        del solver.solve
+    snapshot = _replan_a_second_later(engine, solve)
     assert calls == [False, True]
     assert snapshot.status.name in ("OK", "INFEASIBLE_RELAXED")
     assert "recovery instance" in engine.current_plan.reason
@@ -157,13 +163,9 @@ def _timed_out_replan(engine, tol, caps):
             engine.config = replace(config, deadline_feasibility_tol=tol(*(s.max_violation for s in stopped)))
         return stopped[-1]
 
-    solver.solve = solve
     try:
-        state = engine._last_measured
-        later = replace(state, time=state.time + 1.0, sequence=state.sequence + 1)
-        snapshot = engine.replan(later, wall_budget_s=10.0)
+        snapshot = _replan_a_second_later(engine, solve)
     finally:
-        del solver.solve
         engine.config = config
     assert len(stopped) == 2
     return snapshot, stopped
