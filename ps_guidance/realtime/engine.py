@@ -22,8 +22,8 @@ Each ``replan``:
 4. **Deadline**: IPOPT gets the wall budget left after steps 1–3 (checked every iteration). On timeout,
    failure, or an unusable state the engine keeps flying the previous plan and says so
    (FALLBACK_PREVIOUS_PLAN; SOLVER_FAILED once that plan has run out); it never returns nothing. Before it
-   falls back, a timed-out re-solve whose last iterate is within ``deadline_feasibility_tol`` is flown instead
-   (NEAR_FEASIBLE: a fresh, nearly consistent plan beats a stale one). With a
+   falls back, a timed-out re-solve whose least-violating iterate is within ``deadline_feasibility_tol`` is
+   flown instead (NEAR_FEASIBLE: a fresh, nearly consistent plan instead of a stale one). With a
    valid state the fallback is made safe for the path limit: the adapter returns a thrust scale that keeps
    q within the limit over ``fallback_horizon_s`` from the predicted state, and the previous plan is flown
    with it (the reason says so).
@@ -120,11 +120,10 @@ class EngineConfig:
         by this fraction of the budget is stopped, and the rest of the budget goes to the same warm start on
         the recovery instance (its first feasible iterate is flown). None: no switch within a cycle.
     deadline_feasibility_tol : with a wall budget, a re-solve that reaches its hard limit with no iterate
-        feasible to ``feasibility_tol`` flies its last iterate instead of the previous plan when that iterate's
-        scaled violation is within this looser tolerance (solver status NEAR_FEASIBLE). The iterate is each
-        instance's least-violating one (``Solver.solve(least_violating_at_limit=True)``), and with the recovery
-        switch the better of the two instances'. Why: a miss flies a plan one or two cycles
-        old. In timed Case IV/III flights (docs/realtime.md, session 12) 1e-3 turned 14-18 misses into 1-7
+        feasible to ``feasibility_tol`` flies its least-violating iterate (``Solver.solve(
+        least_violating_at_limit=True)``; with the recovery switch, the better of the two instances') instead
+        of the previous plan, when that iterate's scaled violation is within this looser tolerance (solver
+        status NEAR_FEASIBLE). Why: a miss flies a plan one or two cycles old. In timed Case IV/III flights (docs/realtime.md, session 12) 1e-3 turned 14-18 misses into 1-7
         at the same final mass within the run-to-run scatter. Probes of capped iterates found those at 1e-3
         within 0.05 deg of the converged attitude in easy cycles (the stale plan 0.03-0.26 deg off); in a
         hard q-bucket cycle even iterates feasible to 5e-6 were 0.5 deg off (the stale plan 0.19 deg), so

@@ -182,13 +182,14 @@ class _LimitCallback(ca.Callback):
             return [1]
         now = self.clock()
         step, self.last_tick = now - self.last_tick, now      # the iteration just completed, on the same clock
+        violation = None
         if self.keep_least_violating:
             violation = self._violation(arg)
             if self.least_violating is None or violation < self.least_violating[0]:
                 self.least_violating = (violation, *(np.array(arg[i], dtype=float).ravel() for i in (0, 2, 3, 4)))
         if self.soft_deadline is not None and now >= self.soft_deadline and self.calls > 1:
             # past the soft deadline: the first iterate that meets the constraints is a flyable plan
-            self.last_violation = self._violation(arg)
+            self.last_violation = self._violation(arg) if violation is None else violation
             if self.last_violation <= self.feasibility_tol:
                 self.stop_reason = SolveStatus.FEASIBLE
                 return [1]
@@ -339,9 +340,9 @@ class Solver:
         costates : compute costates with the closure step and the Hamiltonian (skip in tight loops).
         recovery : a warm solve runs on the recovery instance (``recovery_options``), if one was built.
         least_violating_at_limit : a solve stopped by ``max_wall_time`` returns its least-violating iterate
-            (primal and dual) instead of the last one. Why: near the hard limit IPOPT's iterates can move away
-            from feasibility again (a line search after a barrier update), and a real-time caller may fly
-            the stopped iterate (``EngineConfig.deadline_feasibility_tol``).
+            (primal and dual) instead of the last one. Why: IPOPT's violation is not monotone (in session 12's
+            timed flights the last iterate was often not the least-violating one), and a real-time caller may
+            fly the stopped iterate (``EngineConfig.deadline_feasibility_tol``).
         stop_before_overrun : ``max_wall_time`` also stops a solve whose next iteration, if it takes as long as
             the last one, would end past it. Why: the limit is checked between iterations, so a solve otherwise
             returns up to one iteration late (30-60 ms in hard real-time cycles, session 12).
