@@ -128,7 +128,7 @@ class _LimitCallback(ca.Callback):
         self.keep_least_violating = False
         self.least_violating: tuple | None = None    # (violation, x, g, lam_x, lam_g) of the best iterate so far
         self.stop_before_overrun = False
-        self.last_tick: float | None = None
+        self.last_tick = 0.0
         self.clock = time.perf_counter
         self.construct("iteration_limits", {})
 
