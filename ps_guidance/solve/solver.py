@@ -369,14 +369,10 @@ class Solver:
         result = solver(**arguments)
         elapsed = time.perf_counter() - started
         stats = solver.stats()
-        best = self._callback.least_violating
-        if (least_violating_at_limit and best is not None and self._callback.stop_reason is SolveStatus.TIME_LIMIT
-                and best[0] < self._violation_of(result)):
+        best = self._callback.least_violating      # the last iterate is among those tracked: replacing is safe
+        if least_violating_at_limit and best is not None and self._callback.stop_reason is SolveStatus.TIME_LIMIT:
             result = dict(result, x=best[1], g=best[2], lam_x=best[3], lam_g=best[4])
         return self._extract(result, stats, elapsed, use_warm, costates)
-
-    def _violation_of(self, result) -> float:
-        return self._callback._violation((result["x"], None, result["g"]))
 
     def _extract(self, result, stats, elapsed: float, warm: bool, costates: bool) -> Solution:
         tp = self.transcribed
