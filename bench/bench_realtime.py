@@ -39,7 +39,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from ps_guidance.flight import case_named, fly, format_table, report_of  # noqa: E402
 from ps_guidance.flight.reference import (NOMINAL_MODEL, basin_optimum, converged_optimum,  # noqa: E402
-                                          long_coast_optimum, model_of)
+                                          has_wind, long_coast_optimum, model_of)
 
 REA_CPU_PER_RESOLVE_S = 74.0      # Rea (2001) Ch. 8: CPU per 10-iteration re-optimisation (74-93 s)
 # The machine the real-time targets were met on (sessions 3-7): 5.5 ms per IPOPT iteration of the
@@ -77,14 +77,21 @@ def targets(report, reference, clock: str = "wall", budget_scale: float = 1.0) -
 def yardsticks(aero: str, report, model: tuple = NOMINAL_MODEL) -> dict:
     """Mass against the open-loop optimum of the basin flown (the yardstick of the targets) and against the
     best optimum known (short- and long-coast basins; flight/reference.py), both on the truth ``model`` (a
-    dispersed flight's thrust, Isp and density scales: :func:`model_of`)."""
+    dispersed flight's thrust, Isp and density scales and its wind: :func:`model_of`). With a wind, also
+    against the still-air optimum of the same scales (``vs_still_air_basin_pct``: the yardstick of sessions
+    7-12, for comparison)."""
     basin = basin_optimum(aero, report.final_time_s, model=model)
     best = max(converged_optimum(aero, model=model), long_coast_optimum(aero, model=model),
                key=lambda o: o.mass_fraction)
-    return {"basin": basin.basin, "basin_optimum": basin.mass_fraction, "basin_tf_s": basin.final_time_s,
-            "vs_basin_pct": 100 * (report.final_mass_fraction / basin.mass_fraction - 1),
-            "best_optimum": best.mass_fraction, "best_tf_s": best.final_time_s, "model": list(model),
-            "vs_best_pct": 100 * (report.final_mass_fraction / best.mass_fraction - 1)}
+    marks = {"basin": basin.basin, "basin_optimum": basin.mass_fraction, "basin_tf_s": basin.final_time_s,
+             "vs_basin_pct": 100 * (report.final_mass_fraction / basin.mass_fraction - 1),
+             "best_optimum": best.mass_fraction, "best_tf_s": best.final_time_s, "model": list(model[:3]),
+             "wind": has_wind(model), "vs_best_pct": 100 * (report.final_mass_fraction / best.mass_fraction - 1)}
+    if has_wind(model):
+        still = basin_optimum(aero, report.final_time_s, model=model[:3])
+        marks.update({"still_air_basin_optimum": still.mass_fraction,
+                      "vs_still_air_basin_pct": 100 * (report.final_mass_fraction / still.mass_fraction - 1)})
+    return marks
 
 
 def with_clock(case, clock: str, budget_scale: float = 1.0):
@@ -162,7 +169,9 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
             values = np.array([getattr(r, key) for r in reports])
             worst = values[np.argmax(np.abs(values))] if key != "final_mass_fraction" else values.min()
             print(f"{key:24s} median {np.median(values):.6g}  worst {worst:.6g}")
-        for key in ("vs_basin_pct", "vs_best_pct"):
+        for key in ("vs_basin_pct", "vs_best_pct", "vs_still_air_basin_pct"):
+            if not all(key in m for m in marks):
+                continue
             values = np.array([m[key] for m in marks])
             print(f"mass {key:12s} median {np.median(values):+.3f} %  worst {values.min():+.3f} %")
         errors = np.array([100 * (r[4] / r[5] - 1) for r in rows])

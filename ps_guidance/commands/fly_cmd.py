@@ -17,7 +17,8 @@ solve_time_p99_s, deadline_misses, status_counts). Progress goes to stderr.
 best trajectory with the flight's own t_f (``basin_optimum``; adds ``reference_mass_fraction`` and
 ``mass_fraction_vs_reference_pct``) and the best one at any t_f (``long_coast_optimum``; adds
 ``best_mass_fraction``, ``best_final_time_s`` and ``mass_fraction_vs_best_pct``). Launch cases only. A
-dispersed flight is judged on its own truth model (its thrust, Isp and density scales; not its wind).
+dispersed flight is judged on its own truth model (its thrust, Isp and density scales and its wind;
+``reference_has_wind``), not on its initial-state and navigation errors.
 """
 from __future__ import annotations
 
@@ -84,7 +85,7 @@ def run_fly(args) -> int:
         print(f"unknown flight {args.case!r}; known: {', '.join(flight_names())}", file=sys.stderr)
         return 2
     from ps_guidance.flight import case_named, fly, format_table, report_of
-    from ps_guidance.flight.reference import basin_optimum, long_coast_optimum, model_of
+    from ps_guidance.flight.reference import basin_optimum, has_wind, long_coast_optimum, model_of
 
     try:
         case = case_named(args.case, args.seed)
@@ -102,7 +103,7 @@ def run_fly(args) -> int:
     report = report_of(result)
     reference = best = None
     if args.reference:
-        model = model_of(case.dispersions)      # a dispersed flight is judged on its own truth model
+        model = model_of(case.dispersions)      # a dispersed flight is judged on its own truth model, wind too
         reference = basin_optimum(case.truth_aero, report.final_time_s, model=model).mass_fraction
         best = long_coast_optimum(case.truth_aero, model=model)
     if args.plot:
@@ -114,6 +115,7 @@ def run_fly(args) -> int:
             record["axial_estimate"] = estimator.to_json()
         if reference is not None:
             record["reference_mass_fraction"] = reference
+            record["reference_has_wind"] = has_wind(model)
             record["mass_fraction_vs_reference_pct"] = 100.0 * (report.final_mass_fraction / reference - 1.0)
             record["best_mass_fraction"] = best.mass_fraction
             record["best_final_time_s"] = best.final_time_s

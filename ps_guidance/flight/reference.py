@@ -21,11 +21,15 @@ loop may end at. So:
   its t_f, else the best trajectory with the flight's own t_f (rounded to 10 s), i.e. the best a flight of
   that duration could have flown. docs/realtime.md ("mass yardstick") explains the choice.
 
-Each takes ``model``, the (thrust, Isp, density) scales of a **dispersed** truth model (:func:`model_of` a
+Each takes ``model``, the (thrust, Isp, density[, wind]) of a **dispersed** truth model (:func:`model_of` a
 :class:`~ps_guidance.models.truth.Dispersions`; default nominal): its optimum is the yardstick of a dispersed
-flight. It is solved warm from the nominal optimum of the same basin on the fine mesh. The truth's wind and
-the initial-state and navigation errors are not in it (the problem has no wind model; the lift-off state is
-the nominal one).
+flight. It is solved warm from the nominal optimum of the same basin on the fine mesh. The wind (an
+:class:`~ps_guidance.models.airdata.AltitudeWindProfile`, as its :attr:`key`) is flown in the dynamics and in
+the q and acceleration limits, exactly as the truth interpolates it. Why it is in: along the easterly ascent
+the jet's east component moved dispersed flights' mass by ~0.02 % per m/s against a still-air yardstick
+(session 13: seeds with a 35 m/s tail wind ended 0.4 % *above* it, with a 33 m/s head wind 1.0 % below).
+The initial-state errors (10 m, 0.5 m/s) and the navigation noise are not in it (the lift-off state is the
+nominal one; 0.5 m/s is worth ~0.005 % of final mass).
 """
 from __future__ import annotations
 
@@ -46,20 +50,38 @@ class ConvergedOptimum:
     basin: str = "short-coast"
     tf_bound_active: bool = False       # t_f held (a fixed-t_f yardstick) or on its lower bound
     coast_s: float = math.nan           # engine off between cut-off and the insertion burn [s]
-    model: tuple = NOMINAL_MODEL        # (thrust, Isp, density) scales of the truth model solved
+    model: tuple = NOMINAL_MODEL        # the truth model solved (:func:`model_of`)
 
 
-def model_of(dispersions) -> tuple:
-    """The (thrust, Isp, density) scales of ``dispersions`` (None: nominal), rounded to 1e-9 (a cache key)."""
+def model_of(dispersions, *, wind: bool = True) -> tuple:
+    """The truth model of ``dispersions`` (None: nominal) as a cache key: its (thrust, Isp, density) scales
+    rounded to 1e-9, and, if it has a wind and ``wind`` is true, the wind profile's :attr:`key` as a fourth
+    element (``wind=False``: the still-air yardstick of sessions 7-12)."""
     if dispersions is None:
         return NOMINAL_MODEL
-    return tuple(round(float(v), 9) for v in (dispersions.thrust_scale, dispersions.isp_scale,
-                                               dispersions.density_scale))
+    scales = tuple(round(float(v), 9) for v in (dispersions.thrust_scale, dispersions.isp_scale,
+                                                 dispersions.density_scale))
+    if not wind or dispersions.wind is None:
+        return scales
+    key = getattr(dispersions.wind, "key", None)
+    if key is None:
+        raise ValueError(f"the open-loop yardstick models altitude wind profiles only, not "
+                         f"{type(dispersions.wind).__name__}; pass wind=False for a still-air yardstick")
+    return scales + (key,)
+
+
+def has_wind(model: tuple) -> bool:
+    """Whether ``model`` (see :func:`model_of`) carries a wind profile."""
+    return len(model) > 3 and model[3] is not None
 
 
 def _model_kwargs(model: tuple) -> dict:
-    thrust, isp, density = model
-    return {"thrust_scale": thrust, "isp_scale": isp, "density_scale": density}
+    thrust, isp, density = model[:3]
+    kwargs = {"thrust_scale": thrust, "isp_scale": isp, "density_scale": density}
+    if has_wind(model):
+        from ps_guidance.models.airdata import AltitudeWindProfile
+        kwargs["wind"] = AltitudeWindProfile.from_key(model[3])
+    return kwargs
 
 
 @lru_cache(maxsize=None)
@@ -152,4 +174,4 @@ def basin_optimum(aero: str, final_time_s: float, *, points: int = 20, segments:
 
 
 __all__ = ["NOMINAL_MODEL", "ConvergedOptimum", "basin_optimum", "converged_optimum", "fixed_final_time_optimum",
-           "long_coast_optimum", "model_of"]
+           "has_wind", "long_coast_optimum", "model_of"]

@@ -127,3 +127,43 @@ class AltitudeWindProfile:
         w_north = float(np.interp(h, self.altitudes, self.north))
         e, n, _ = local_east_north_up(rx, ry, rz)
         return tuple((w_east * e + w_north * n).tolist())
+
+    @property
+    def key(self) -> tuple:
+        """The profile as nested tuples of floats (hashable: a cache key for the open-loop yardsticks)."""
+        return (tuple(self.altitudes.tolist()), tuple(self.east.tolist()), tuple(self.north.tolist()),
+                self.planet_radius)
+
+    @classmethod
+    def from_key(cls, key: tuple) -> "AltitudeWindProfile":
+        altitudes, east, north, radius = key
+        return cls(altitudes, east, north, radius)
+
+    def _interpolate(self, h, values, ops):
+        """``np.interp(h, altitudes, values)`` written as a sum of ramps (held constant outside the knots), in
+        the elementary functions of ``ops``: the same function on every backend, so the NLP of an open-loop
+        yardstick flies exactly the truth's profile (its kinks included)."""
+        knots, result = self.altitudes, float(values[0])
+        slope_before = 0.0
+        for k in range(len(knots)):
+            slope_after = (float((values[k + 1] - values[k]) / (knots[k + 1] - knots[k]))
+                           if k + 1 < len(knots) else 0.0)
+            change = slope_after - slope_before
+            if change != 0.0:
+                result = result + change * ops.fmax(h - float(knots[k]), 0.0)
+            slope_before = slope_after
+        return result
+
+    def components(self, rx, ry, rz, ops=None):
+        """The wind in inertial components at R, on any backend (floats, numpy arrays, CasADi symbols): the
+        profile's east/north speeds at h = |R| − R_P along the local east (Ω̂ × R̂, normalised) and north."""
+        ops = ops or ops_for(rx, ry, rz)
+        r = ops.sqrt(rx * rx + ry * ry + rz * rz)
+        rho = ops.sqrt(rx * rx + ry * ry)            # distance from the spin axis
+        h = r - self.planet_radius
+        w_east = self._interpolate(h, self.east, ops)
+        w_north = self._interpolate(h, self.north, ops)
+        east = (-ry / rho, rx / rho, 0.0)
+        # north = up × east with up = R / r
+        north = (-rz * rx / (r * rho), -rz * ry / (r * rho), rho / r)
+        return tuple(w_east * east[k] + w_north * north[k] for k in range(3))

@@ -59,3 +59,29 @@ def test_model_of_dispersions():
     from ps_guidance.models import Dispersions
     assert reference.model_of(None) == reference.NOMINAL_MODEL == reference.model_of(Dispersions())
     assert reference.model_of(Dispersions(thrust_scale=1.01, isp_scale=0.99, density_scale=1.1)) == (1.01, 0.99, 1.1)
+
+
+def test_a_dispersed_flights_yardstick_flies_its_wind(optima):
+    """The truth's wind is in the yardstick (session 13: along the easterly ascent a tail wind in the jet
+    is worth ~0.02 % of final mass per m/s, which a still-air yardstick charged to guidance). A 30 m/s east
+    jet raises the optimum, the same jet from the west lowers it by about as much; the still-air key of the
+    same scales is the old yardstick."""
+    from ps_guidance.models import EARTH_REA, Dispersions
+    from ps_guidance.models.airdata import AltitudeWindProfile
+    _, still = optima
+    altitudes, shape = [0.0, 6e3, 12e3, 17e3, 25e3, 1e6], [0.0, 0.5, 1.0, 0.5, 0.0, 0.0]
+
+    def jet(east):
+        return Dispersions(wind=AltitudeWindProfile(altitudes, [east * s for s in shape], [0.0] * 6,
+                                                    EARTH_REA.radius))
+
+    tail_model, head_model = reference.model_of(jet(30.0)), reference.model_of(jet(-30.0))
+    assert reference.has_wind(tail_model) and len(tail_model) == 4
+    assert reference.model_of(jet(30.0), wind=False) == reference.NOMINAL_MODEL
+    tail = reference.long_coast_optimum("simplified", model=tail_model, **COARSE)
+    head = reference.long_coast_optimum("simplified", model=head_model, **COARSE)
+    assert tail.status in ("SOLVED", "ACCEPTABLE") and head.status in ("SOLVED", "ACCEPTABLE")
+    gain, loss = tail.mass_fraction / still.mass_fraction - 1, 1 - head.mass_fraction / still.mass_fraction
+    assert 0.003 < gain < 0.008 and 0.003 < loss < 0.008        # measured: +0.528 % / -0.542 %
+    assert gain == pytest.approx(loss, rel=0.2)
+    assert reference.basin_optimum("simplified", tail.final_time_s, model=tail_model, **COARSE) == tail

@@ -124,6 +124,26 @@ def test_wind_profile_is_horizontal():
     assert w[1] == pytest.approx(30.0)  # east at longitude 0 is inertial +Y
 
 
+def test_wind_profile_components_are_the_truth_profile_on_every_backend():
+    """``components`` (the form the open-loop yardstick's NLP flies) is the truth's ``__call__``: the same
+    interpolation, held constant below the first and above the last knot, kinks included, with floats,
+    numpy arrays and CasADi symbols."""
+    wind = AltitudeWindProfile([0.0, 6e3, 12e3, 17e3, 25e3, 1e6], [0.0, -15.0, -30.0, -15.0, 0.0, 0.0],
+                               [0.0, 4.0, 8.0, 4.0, 0.0, 0.0], EARTH_REA.radius)
+    rng = np.random.default_rng(3)
+    x = ca.SX.sym("r", 3)
+    symbolic = ca.Function("w", [x], [ca.vertcat(*wind.components(x[0], x[1], x[2]))])
+    for h in (-50.0, 0.0, 10.0, 5999.0, 6000.0, 9000.0, 12e3, 16e3, 20e3, 25e3, 40e3, 3e6):
+        d = rng.normal(size=3)
+        r = (EARTH_REA.radius + h) * d / np.linalg.norm(d)
+        truth = np.array(wind(0.0, *r))
+        np.testing.assert_allclose(wind.components(*r), truth, atol=1e-9)
+        np.testing.assert_allclose(np.array(symbolic(r)).ravel(), truth, atol=1e-9)
+        np.testing.assert_allclose(np.array(wind.components(*(np.array([c, c]) for c in r)))[:, 1], truth,
+                                   atol=1e-9)
+    assert AltitudeWindProfile.from_key(wind.key).key == wind.key and hash(wind.key)
+
+
 def test_coast_in_vacuum_conserves_energy_with_rk4():
     # unpowered, aerodynamics switched off by a zero density dispersion: pure Kepler motion, energy conserved
     vacuum = Dispersions(density_scale=0.0)

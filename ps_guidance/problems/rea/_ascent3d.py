@@ -89,18 +89,25 @@ def liftoff_controls(mission) -> dict:
             "qw": float(q[3])}
 
 
-def ascent_flight_quantities(x, u, *, planet, atmosphere, aerodynamics):
+def _wind_at(x, wind):
+    """The air's velocity relative to the co-rotating atmosphere at the node (``wind``: an object with
+    ``components(rx, ry, rz)``, e.g. :class:`~ps_guidance.models.airdata.AltitudeWindProfile`; None: still air,
+    Rea's model)."""
+    return (0.0, 0.0, 0.0) if wind is None else wind.components(x.rx, x.ry, x.rz)
+
+
+def ascent_flight_quantities(x, u, *, planet, atmosphere, aerodynamics, wind=None):
     """Force-model quantities (q, sensed acceleration, ...) at one node of a 3-D ascent phase: ``x``/``u``
-    are the phase's state/control namespaces (rx..vz, m / T, qx..qw)."""
+    are the phase's state/control namespaces (rx..vz, m / T, qx..qw); ``wind`` see :func:`_wind_at`."""
     return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
-                             planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics)
+                             planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics, wind=_wind_at(x, wind))
 
 
-def ascent_rates(x, u, *, planet, atmosphere, aerodynamics, exhaust_velocity) -> dict:
+def ascent_rates(x, u, *, planet, atmosphere, aerodynamics, exhaust_velocity, wind=None) -> dict:
     """Named derivatives of the Ch. 6 Cartesian equations of motion, for ``phase.dynamics``."""
     rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
                                    planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics,
-                                   exhaust_velocity=exhaust_velocity)
+                                   exhaust_velocity=exhaust_velocity, wind=_wind_at(x, wind))
     out = dict(zip(("rx", "ry", "rz"), rates.position_rate))
     out.update(zip(("vx", "vy", "vz"), rates.velocity_rate))
     out["m"] = rates.mass_rate

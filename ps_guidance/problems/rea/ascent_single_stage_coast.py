@@ -95,9 +95,10 @@ def _states(phase, start, *, mission=None, stage: int = 0, stacked_start: bool |
 
 def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_limits, fix_roll,
                 min_thrust_acceleration, min_duration, max_thrust_acceleration=None, mission=None, stage: int = 0,
-                stacked_start: bool | None = None):
+                stacked_start: bool | None = None, wind=None):
     """One LGL phase of the 3-D ascent of ``mission`` (default :data:`MISSION`) on ``stage``'s mass bounds
-    (see :func:`_states`); ``first``: lift-off state and controls fixed (eq. 6.51)."""
+    (see :func:`_states`); ``first``: lift-off state and controls fixed (eq. 6.51); ``wind``: None (still air)
+    or a profile with ``components(rx, ry, rz)`` (a dispersed truth's wind, for its open-loop optimum)."""
     mission = MISSION if mission is None else mission
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     t_max, v_exit = vehicle.max_thrust, vehicle.exhaust_velocity
@@ -114,10 +115,11 @@ def _burn_phase(problem, name, *, t0, tf, first, atmosphere, aerodynamics, path_
 
     def _fq(x, u):
         return _ascent3d.ascent_flight_quantities(x, u, planet=planet, atmosphere=atmosphere,
-                                                  aerodynamics=aerodynamics)
+                                                  aerodynamics=aerodynamics, wind=wind)
 
     phase.dynamics(lambda t, x, u, p: _ascent3d.ascent_rates(x, u, planet=planet, atmosphere=atmosphere,
-                                                             aerodynamics=aerodynamics, exhaust_velocity=v_exit))
+                                                             aerodynamics=aerodynamics, exhaust_velocity=v_exit,
+                                                             wind=wind))
     phase.add_monotonic_constraint("m", "decreasing")
     phase.add_path_constraint("unit quaternion |q|^2 = 1",
                               lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw), lower=1.0, upper=1.0)
@@ -294,12 +296,14 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
           switch_guesses: tuple = (350.0, 900.0), final_time_guess: float = 960.0,
           min_thrust_acceleration_g: float = MIN_THRUST_ACCELERATION_G,
           coast_min_altitude: float | None = COAST_MIN_ALTITUDE, thrust_scale: float = 1.0,
-          isp_scale: float = 1.0, density_scale: float = 1.0) -> Problem:
+          isp_scale: float = 1.0, density_scale: float = 1.0, wind=None) -> Problem:
     """The burn–coast–burn problem (module docstring). ``tf_max`` bounds every time;
     ``min_thrust_acceleration_g``: the burn floor in g0 (one value, or (burn 1, burn 2)); the coast row
     ``COAST_ROW`` is ≥ 0 here and can be fixed per solve (:func:`fix_coast_duration`).
     ``thrust_scale``/``isp_scale``/``density_scale``: the vehicle and air of a dispersed truth model
-    (:class:`~ps_guidance.models.truth.Dispersions`; :func:`dispersed_mission`), for its open-loop optimum."""
+    (:class:`~ps_guidance.models.truth.Dispersions`; :func:`dispersed_mission`), for its open-loop optimum;
+    ``wind``: its wind (an :class:`~ps_guidance.models.airdata.AltitudeWindProfile`; None: still air), in the
+    dynamics and the q and sensed-acceleration limits of every burn and the glide."""
     mission = dispersed_mission(thrust_scale, isp_scale)
     atmosphere, aerodynamics = _ascent3d.smooth_atmosphere(density_scale), _ascent3d.aero_model(aero)
     problem = Problem(NAME, sense="maximize", description=DESCRIPTION, objective_units="m_o", objective_scale=0.05)
@@ -308,11 +312,12 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
     t1, t2 = switch_guesses
     _burn_phase(problem, "burn1", t0=0.0, tf=Free(MIN_BURN1_S, tf_max, guess=t1), first=True, mission=mission,
                 atmosphere=atmosphere, aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll,
-                min_thrust_acceleration=floors[0] * STANDARD_GRAVITY, min_duration=MIN_BURN1_S)
+                min_thrust_acceleration=floors[0] * STANDARD_GRAVITY, min_duration=MIN_BURN1_S, wind=wind)
     _burn_phase(problem, "glide", t0=Free(MIN_BURN1_S, tf_max, guess=t1),
                 tf=Free(MIN_BURN1_S, tf_max, guess=t1 + GLIDE_S), first=False, mission=mission, atmosphere=atmosphere,
                 aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll, min_thrust_acceleration=0.0,
-                min_duration=MIN_PHASE_S, max_thrust_acceleration=GLIDE_MAX_THRUST_ACCELERATION_G * STANDARD_GRAVITY)
+                min_duration=MIN_PHASE_S, max_thrust_acceleration=GLIDE_MAX_THRUST_ACCELERATION_G * STANDARD_GRAVITY,
+                wind=wind)
     problem.link("burn1", "glide", continuous=list(_ascent3d.STATES))
     # a fixed length: the glide and the Kepler arc describe the same motion above the atmosphere, so a free
     # split between them would be a flat direction of the NLP
@@ -321,7 +326,7 @@ def setup(*, aero: str = "simplified", path_limits: bool = True, tf_max: float =
     _burn_phase(problem, "burn2", t0=Free(MIN_BURN1_S, tf_max, guess=t2),
                 tf=Free(MIN_BURN1_S, tf_max, guess=final_time_guess), first=False, mission=mission,
                 atmosphere=atmosphere,
-                aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll,
+                aerodynamics=aerodynamics, path_limits=path_limits, fix_roll=fix_roll, wind=wind,
                 min_thrust_acceleration=floors[1] * STANDARD_GRAVITY, min_duration=MIN_PHASE_S)
     _add_coast(problem, tf_max=tf_max, min_altitude=coast_min_altitude, mission=mission)
     _add_orbit_insertion(problem, mission=mission)
