@@ -115,6 +115,14 @@ class AscentCoastGuidanceConfig:
         its thrust floor (a dispersed ours-IV-coast flight with the apogee 1.4 km low ended −2.3 % below its
         optimum; with this margin −0.48 %). Cost on the nominal flight: −0.075 % of final mass (untimed
         ours-IV-coast, docs/realtime.md session-7 section).
+    apogee_cutoff_drag_fraction : the margin is at least this fraction of the apogee the drag after cut-off is
+        predicted to take (the drag-free minus the drag-corrected apogee of the plan's cut-off state) [-]. Why:
+        that prediction's error grows with the loss. A dispersed flight cut off at 92.7 km, in air twice as
+        dense as at another seed's 96.9 km; the drag then took 3.98 km of apogee against 2.99 km predicted, and the
+        flight ended 2.6 % below its optimum (the hypersonic C_A of the in-flight estimate was 0.215 against the
+        table's 0.28). With 0.67, 20 untimed dispersed ours-IV-coast flights: worst 2.58 -> 1.19 % below
+        their optima, mean 0.61 -> 0.47 %, median 0.39 -> 0.42 %, within 0.5 %: 15 -> 13 of 20; nominal
+        ours-IV-coast -0.436 -> -0.443 % (docs/realtime.md, session 13).
     density_scale : the planner's air: US 1976 density times this, in the NLP, the predictions and the drag
         loss (a day-of-launch atmosphere; 1: nominal). The truth's density dispersion is ±10 %; with the
         truth's own scale here a flight measures what knowing the air is worth (docs/realtime.md, session 7).
@@ -159,6 +167,7 @@ class AscentCoastGuidanceConfig:
     apogee_cutoff: bool = True
     cutoff_max_extension_s: float = 3.0
     apogee_cutoff_margin_m: float = 1000.0
+    apogee_cutoff_drag_fraction: float = 0.67
     density_scale: float = 1.0
     coast_replan_period_s: float = 10.0
     ignition_hold_s: float = 5.0
@@ -355,7 +364,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self._commanded_attitude = None                  # engine.command_at: a coast plan starts from it
         self.last_drag_loss_m_s = 0.0
         self.engine_off_time: float | None = None         # burn 1's cut-off moved by the apogee cut-off
-        self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius) of the held plan
+        self._apogee_target: tuple | None = None          # (plan id, drag loss, aimed apogee radius) of the held plan
+        self.apogee_cutoff_margin_flown_m: float | None = None   # the margin of the last apogee cut-off aim
         self._drag_model: tuple | None = None             # (time, drag-loss model) last fitted
         self._bootstrap_pending = False
         self.name = "rea_ascent_coast_guidance"
@@ -420,14 +430,17 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         if self._apogee_target is None or self._apogee_target[0] != plan.snapshot.plan_id:
             x_plan = np.array([solution.phase("burn1").final()[n] for n in STATES])
             loss = self.drag_loss(x_plan)
-            self._apogee_target = (plan.snapshot.plan_id, loss, orbital_elements(*self._arc_start(x_plan, loss), mu).apogee_radius)
+            aimed = orbital_elements(*self._arc_start(x_plan, loss), mu).apogee_radius
+            # the apogee the drag after cut-off is predicted to take away: its error grows with it
+            drop = orbital_elements(*self._arc_start(x_plan, 0.0), mu).apogee_radius - aimed
+            margin = max(self.config.apogee_cutoff_margin_m, self.config.apogee_cutoff_drag_fraction * drop)
+            self._apogee_target = (plan.snapshot.plan_id, loss, aimed + margin)
+            self.apogee_cutoff_margin_flown_m = margin
         _, loss, target = self._apogee_target
         try:
             extended = plan.with_engine_off(planned, latest)
         except ValueError:                       # no coast found at the cut-off (coast detection off)
             return None
-
-        target = target + self.config.apogee_cutoff_margin_m
 
         def apogee_reached(t, x):
             return orbital_elements(*self._arc_start(x, loss), mu).apogee_radius - target

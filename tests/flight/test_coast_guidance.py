@@ -67,12 +67,16 @@ def test_flight_runs_the_three_modes_in_order_and_coasts_engine_off(coast_flight
 
 
 def test_the_coast_aims_its_apogee_above_the_target_by_the_margin(coast_flight):
-    """The apogee cut-off aims ``apogee_cutoff_margin_m`` above the target (a low apogee costs the insertion
-    burn dearly, a high one little): the truth's osculating apogee in the drag-free coast lands there."""
+    """The apogee cut-off aims a margin above the target (a low apogee costs the insertion burn dearly, a high
+    one little): at least ``apogee_cutoff_margin_m``, and at least ``apogee_cutoff_drag_fraction`` of the
+    apogee the drag after cut-off is predicted to take (the prediction's error grows with it). The truth's
+    osculating apogee in the drag-free coast lands there."""
     from ps_guidance.models import orbital_elements
     planet, target = REA_SINGLE_STAGE_GUIDANCE.vehicle.planet, REA_SINGLE_STAGE_GUIDANCE.target
-    margin = coast_flight.case.guidance.apogee_cutoff_margin_m
-    assert margin == 1000.0
+    config = coast_flight.case.guidance
+    margin = coast_flight.engine.problem.apogee_cutoff_margin_flown_m
+    assert config.apogee_cutoff_margin_m == 1000.0 and margin >= 1000.0
+    assert margin <= max(1000.0, 3000.0 * config.apogee_cutoff_drag_fraction)   # the drag takes ~2 km nominally
     coast = np.flatnonzero(coast_flight.command_status == int(CommandStatus.COAST))
     middle = coast[len(coast) // 2]                     # well above the air: ~250 km and climbing
     x = coast_flight.states[middle]
