@@ -107,7 +107,7 @@ class AscentCoastGuidanceConfig:
         the single insertion burn dearly (180 m/s instead of ~105, -3.4 % final mass).
     cutoff_max_extension_s : the apogee cut-off may extend burn 1 past the plan by at most this [s]
         (holding its last command), and otherwise cuts it short as needed.
-    apogee_cutoff_margin_m : the apogee cut-off aims this much above the plan's apogee [m]. Why: the coast's
+    apogee_cutoff_margin_m : the apogee cut-off aims at least this much above the plan's apogee [m]. Why: the coast's
         apogee lands within ±2 km of the aim (the drag loss after cut-off is modelled with the nominal air and
         the guidance's aerodynamics), and the two errors cost very differently. An apogee above the target is
         cheap: the insertion burn starts a little before the apogee and removes ~20 m/s of climb rate, about
@@ -364,7 +364,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self._commanded_attitude = None                  # engine.command_at: a coast plan starts from it
         self.last_drag_loss_m_s = 0.0
         self.engine_off_time: float | None = None         # burn 1's cut-off moved by the apogee cut-off
-        self._apogee_target: tuple | None = None          # (plan id, drag loss, aimed apogee radius) of the held plan
+        self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius aimed at) of the held plan
         self.apogee_cutoff_margin_flown_m: float | None = None   # the margin of the last apogee cut-off aim
         self._drag_model: tuple | None = None             # (time, drag-loss model) last fitted
         self._bootstrap_pending = False
@@ -430,11 +430,11 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         if self._apogee_target is None or self._apogee_target[0] != plan.snapshot.plan_id:
             x_plan = np.array([solution.phase("burn1").final()[n] for n in STATES])
             loss = self.drag_loss(x_plan)
-            aimed = orbital_elements(*self._arc_start(x_plan, loss), mu).apogee_radius
+            planned_apogee = orbital_elements(*self._arc_start(x_plan, loss), mu).apogee_radius
             # the apogee the drag after cut-off is predicted to take away: its error grows with it
-            drop = orbital_elements(*self._arc_start(x_plan, 0.0), mu).apogee_radius - aimed
+            drop = orbital_elements(*self._arc_start(x_plan, 0.0), mu).apogee_radius - planned_apogee
             margin = max(self.config.apogee_cutoff_margin_m, self.config.apogee_cutoff_drag_fraction * drop)
-            self._apogee_target = (plan.snapshot.plan_id, loss, aimed + margin)
+            self._apogee_target = (plan.snapshot.plan_id, loss, planned_apogee + margin)
             self.apogee_cutoff_margin_flown_m = margin
         _, loss, target = self._apogee_target
         try:
