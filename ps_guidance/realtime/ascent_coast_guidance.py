@@ -364,7 +364,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self._commanded_attitude = None                  # engine.command_at: a coast plan starts from it
         self.last_drag_loss_m_s = 0.0
         self.engine_off_time: float | None = None         # burn 1's cut-off moved by the apogee cut-off
-        self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius aimed at) of the held plan
+        self._apogee_target: tuple | None = None          # (plan id, drag loss, apogee radius aimed at): held plan
         self.apogee_cutoff_margin_flown_m: float | None = None   # the margin of the last apogee cut-off aim
         self._drag_model: tuple | None = None             # (time, drag-loss model) last fitted
         self._bootstrap_pending = False
