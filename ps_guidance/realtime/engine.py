@@ -568,9 +568,8 @@ class GuidanceEngine:
         if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
             return
         x_start, x_end = adapter.state_vector(last), adapter.state_vector(state)
-        if max(adapter.dynamic_pressure(last.time, x_start, wind=False),
-               adapter.dynamic_pressure(state.time, x_end, wind=False)) < estimator.min_q_pa:
-            return
+        flown = max(adapter.dynamic_pressure(last.time, x_start, wind=False),
+                    adapter.dynamic_pressure(state.time, x_end, wind=False)) >= estimator.flown_min_q_pa
         if self.command_at(last.time).thrust <= 0.0 or self.command_at(state.time).thrust <= 0.0:
             return                       # the joint fit's thrust profile assumes the engine burns throughout
         basis = estimator.basis
@@ -587,7 +586,7 @@ class GuidanceEngine:
                    for xe, te in ((x_start, last.time), (x_end, state.time)))
         before = adapter.axial_corrections
         corrections = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, adapter.air_q_factor,
-                                       adapter.thrust_model_scale, before, mach)
+                                       adapter.thrust_model_scale, before, mach, flown)
         if not np.array_equal(corrections, before):
             adapter.set_axial_correction(corrections)
 

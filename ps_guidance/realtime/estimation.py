@@ -160,12 +160,18 @@ class AxialForceEstimator:
     moves the prior's mean from the guidance's own model (0) to a previous estimate, e.g. the last flight's of
     the same vehicle (:meth:`to_json`); the spreads stay.
 
-    Samples are taken where the model's q is at least ``min_q_pa`` at one end of the interval (below it the
-    aerodynamic share is lost in the noise), over at most ``max_interval_s``. The coefficients are clipped to
-    ``bounds`` (a plausibility guard: C_A stays positive).
+    Samples are taken wherever the engine burns at both ends of an interval of at most ``max_interval_s``, at
+    any q. Why at any q: the samples in thin air (the first seconds, and everything above ~70 km) are where the
+    thrust scale shows nearly free of the axial force, and without them the fit takes s from how well the Mach
+    basis follows the table's transonic kinks. Flights that skipped them (session 13) learnt s 0.06–0.17 %
+    low, which made the hypersonic C_A 11–24 % low where q is a few hundred Pa (M 8 and beyond: 0.213–0.250
+    against the table's 0.28), and that is the coefficient the climb out after the apogee cut-off is predicted
+    with (docs/realtime.md, session 14). A sample's Mach counts as flown (moves :attr:`frontier_mach`) only
+    where the model's q is at least ``flown_min_q_pa`` at one end (below it the aerodynamic share is lost in
+    the noise). The coefficients are clipped to ``bounds`` (a plausibility guard: C_A stays positive).
 
     What the guidance flies is :attr:`planning_corrections`, not the posterior mean itself: beyond the flown
-    Mach range (knots more than one spacing above the highest nominal Mach sampled, :attr:`frontier_mach`) the
+    Mach range (knots more than one spacing above the highest nominal Mach flown, :attr:`frontier_mach`) the
     correction is the prior's mean shifted by the estimate's deviation from it *at* that Mach. Why: the knots
     just ahead of the frontier share basis weight with the Mach numbers being flown, so the posterior there
     extrapolates the local slope, and the random walk carries that to every unflown knot. In the transonic
@@ -176,11 +182,11 @@ class AxialForceEstimator:
 
     def __init__(self, basis, *, thrust_sigma: float = 0.02, anchor_sigma: float = 0.5, step_sigma: float = 0.08,
                  velocity_sigma: float = 0.02, mass_sigma: float = 1e-3, model_sigma: float = 0.01,
-                 min_q_pa: float = 500.0, max_interval_s: float = 5.0, step_s: float = 0.25,
+                 flown_min_q_pa: float = 500.0, max_interval_s: float = 5.0, step_s: float = 0.25,
                  bounds: tuple[float, float] = (-0.45, 0.6), prior_corrections=None):
         self.basis = basis
         self.velocity_sigma, self.mass_sigma, self.model_sigma = velocity_sigma, mass_sigma, model_sigma
-        self.min_q_pa, self.max_interval_s, self.step_s, self.bounds = min_q_pa, max_interval_s, step_s, bounds
+        self.flown_min_q_pa, self.max_interval_s, self.step_s, self.bounds = flown_min_q_pa, max_interval_s, step_s, bounds
         size = basis.size
         difference = np.diff(np.eye(size), axis=0)            # (K − 1) × K first differences
         prior = np.zeros((size + 1, size + 1))
@@ -195,15 +201,17 @@ class AxialForceEstimator:
         self.prior_corrections = mean
         self.corrections = np.clip(mean, *bounds)
         self.planning_corrections = self.corrections.copy()
-        self.frontier_mach: float | None = None           # the highest nominal Mach sampled (None: no sample)
+        self.frontier_mach: float | None = None           # the highest nominal Mach flown (None: none yet)
         self.samples = 0
 
     def update(self, residual: np.ndarray, thrust_dv: np.ndarray, axial_dv: np.ndarray, model_axial_dv: np.ndarray,
-               q_factor: float, thrust_used: float, corrections_used: np.ndarray, mach: float) -> np.ndarray:
+               q_factor: float, thrust_used: float, corrections_used: np.ndarray, mach: float,
+               flown: bool = True) -> np.ndarray:
         """One interval (see the class docstring): ``residual`` r (3,), ``thrust_dv`` Δv_T (3,), ``axial_dv`` G
         (3, K), ``model_axial_dv`` W (3,), ``q_factor`` κ, the model's ``thrust_used`` and ``corrections_used``
-        (what the guidance flew: :attr:`planning_corrections`), and the interval's highest nominal ``mach``.
-        Returns the planning corrections (unchanged when the sample is not finite)."""
+        (what the guidance flew: :attr:`planning_corrections`), the interval's highest nominal ``mach``, and
+        whether that Mach counts as flown (``flown``: q at least ``flown_min_q_pa``; it then moves
+        :attr:`frontier_mach`). Returns the planning corrections (unchanged when the sample is not finite)."""
         kappa = float(q_factor) if math.isfinite(q_factor) and q_factor > 0.0 else 1.0
         regressors = np.column_stack([thrust_dv, kappa * axial_dv])
         if not (np.all(np.isfinite(residual)) and np.all(np.isfinite(regressors)) and np.all(np.isfinite(model_axial_dv))
@@ -219,8 +227,12 @@ class AxialForceEstimator:
         self.samples += 1
         self.thrust_scale = float(theta[0])
         self.corrections = np.clip(theta[1:], *self.bounds)
-        self.frontier_mach = max(float(mach), self.frontier_mach or 0.0)
-        self.planning_corrections = self._held_beyond_frontier()
+        if flown:
+            self.frontier_mach = max(float(mach), self.frontier_mach or 0.0)
+        if self.frontier_mach is not None:
+            self.planning_corrections = self._held_beyond_frontier()
+        else:                                       # thin air only so far: no Mach flown, the prior everywhere
+            self.planning_corrections = np.clip(self.prior_corrections, *self.bounds)
         return self.planning_corrections
 
     def _held_beyond_frontier(self) -> np.ndarray:

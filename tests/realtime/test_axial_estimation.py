@@ -105,6 +105,31 @@ def test_a_fit_that_ignored_the_thrust_would_be_wrong():
     assert max(errors) > 0.1
 
 
+def test_thin_air_samples_fix_the_thrust_without_counting_their_mach_as_flown():
+    """Samples in thin air (``flown=False``: q below ``flown_min_q_pa``) carry the thrust scale and nothing
+    else: a 1.3 % thrust error is learnt from them alone; the Mach frontier stays unset and the guidance keeps
+    flying its prior everywhere; the first sample in the air then moves the frontier as before."""
+    basis = MachBasis()
+    prior = np.linspace(-0.3, 0.1, basis.size)
+    estimator = AxialForceEstimator(basis, prior_corrections=prior)
+    body_x = np.array([0.0, 0.0, 1.0])
+    rng = np.random.default_rng(7)
+    for k in range(20):
+        thrust_dv = (13.0 + 0.2 * k) * body_x
+        qa_per_m = 1e-4                                  # q ~ 1 Pa: no axial force to speak of
+        axial_dv = -qa_per_m * np.outer(body_x, basis.values(25.0))
+        model_axial_dv = -qa_per_m * 0.6 * body_x
+        residual = -0.013 * thrust_dv + rng.normal(0.0, 0.02, 3) - rng.normal(0.0, 0.02, 3)
+        planned = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, prior, 25.0, flown=False)
+        assert np.allclose(planned, prior)
+    assert estimator.frontier_mach is None and estimator.samples == 20
+    assert estimator.thrust_scale == pytest.approx(0.987, abs=1e-3)
+    _, samples = _synthetic_ascent(0.987, seed=2, noise=0.0)
+    mach, residual, thrust_dv, axial_dv, model_axial_dv = samples[30]
+    estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, prior, mach)
+    assert estimator.frontier_mach == mach
+
+
 def test_the_wind_share_of_the_residual_is_not_taken_for_axial_force():
     """A wind that raises q by κ = 1.2 over the whole climb, known from the air data (the air estimator's wind
     factor): the estimate is the same as in still air."""
@@ -202,13 +227,15 @@ def case_iv_ascent():
 
 def test_in_flight_the_estimate_learns_the_case_iv_table(case_iv_ascent):
     """Case IV's truth flies the table (C_A 0.30 subsonic, 0.75 at M 1.1, 0.5 at M 2) against the guidance's
-    constant 0.6: by 150 s the estimated model's axial drag along the flown path is the truth's to 3 %, where
-    the uncorrected model is off by more than 15 %, and the thrust (nominal here) is not blamed."""
+    constant 0.6: by 150 s the estimated model's axial drag along the flown path is the truth's to 3.5 %, where
+    the uncorrected model is off by more than 15 %, and the thrust (nominal here) is not blamed. Measured +3.0 %
+    (session 14; +1.75 % in session 13, when the fit took no thin-air sample and had the thrust 0.16 % low, which
+    hid part of the transonic misfit of the Mach basis: +7–8 % of the impulse by 90 s in both)."""
     estimator = case_iv_ascent.engine.axial_estimator
     assert estimator is not None and estimator.samples > 80
-    assert estimator.thrust_scale == pytest.approx(1.0, abs=3e-3)         # measured 0.9984
+    assert estimator.thrust_scale == pytest.approx(1.0, abs=2e-3)         # measured 0.99924 (0.9984 before)
     truth, model, plain = _drag_impulses(case_iv_ascent, 150.0)
-    assert model == pytest.approx(truth, rel=0.03)
+    assert model == pytest.approx(truth, rel=0.035)
     assert abs(plain / truth - 1.0) > 0.15
     assert estimator.axial_correction(0.5) == pytest.approx(-0.3, abs=0.06)       # subsonic: 0.30 against 0.6
 
@@ -226,6 +253,25 @@ def test_in_flight_a_thrust_dispersion_is_learnt_as_thrust():
     truth, model, plain = _drag_impulses(result, 150.0)
     assert model == pytest.approx(truth, rel=0.05)
     assert abs(model / truth - 1.0) < abs(plain / truth - 1.0) / 3.0
+
+
+def test_by_the_cut_off_the_thin_air_has_fixed_the_thrust_and_the_hypersonic_axial_force():
+    """Dispersed seed 12 (thrust −1.28 %, density −5.4 %, a wind jet, navigation noise) flown to just past its
+    apogee cut-off (~325 s). The samples above ~70 km, at q of a few hundred Pa and less, pin the thrust to
+    0.03 %; with it the hypersonic C_A that the climb out after the cut-off is predicted with (the last knot,
+    M ≥ 8) is the table's 0.28 to 5 %. Session 13, which took no sample below 500 Pa, learnt s 0.17 % low and
+    that C_A 24 % low (0.213), and under-predicted the apogee lost to drag by 1 km (docs/realtime.md)."""
+    from dataclasses import replace
+
+    from ps_guidance.flight import case_named, fly
+    case = case_named("ours-IV-coast-dispersed", 12)
+    result = fly(replace(case, wall_budget_s=None), stop_time=335.0)
+    assert np.any(result.thrust[result.times > 300.0] == 0.0)          # cut off before the stop
+    estimator = result.engine.axial_estimator
+    assert estimator.thrust_scale == pytest.approx(case.dispersions.thrust_scale, abs=3e-4)   # measured 2.0e-4
+    # the C_A the drag-loss prediction flies at the last state (M ~20, past the basis' last knot)
+    hypersonic = result.engine.problem.axial_force_model(result.states[-1], np.array([0.0, 0.0, 0.0, 1.0]))[3]
+    assert hypersonic == pytest.approx(0.28, rel=0.05)                                         # measured 0.2817
 
 
 def test_a_previous_flights_estimate_is_the_prior_and_bad_priors_are_refused(tmp_path):
