@@ -122,7 +122,8 @@ class AscentCoastGuidanceConfig:
         flight ended 2.6 % below its optimum (the hypersonic C_A of the in-flight estimate was 0.215 against the
         table's 0.28). With 0.67, 20 untimed dispersed ours-IV-coast flights: worst 2.58 -> 1.19 % below
         their optima, mean 0.61 -> 0.47 %, median 0.39 -> 0.42 %, within 0.5 %: 15 -> 13 of 20; nominal
-        ours-IV-coast -0.436 -> -0.443 % (docs/realtime.md, session 13).
+        ours-IV-coast -0.436 -> -0.443 % (docs/realtime.md, session 13). Since session 14 the estimate's thin-air
+        samples put that C_A at 0.28 and the prediction within 20 m of 2.79 km; the fraction was not re-tuned.
     density_scale : the planner's air: US 1976 density times this, in the NLP, the predictions and the drag
         loss (a day-of-launch atmosphere; 1: nominal). The truth's density dispersion is ±10 %; with the
         truth's own scale here a flight measures what knowing the air is worth (docs/realtime.md, session 7).
