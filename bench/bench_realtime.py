@@ -120,8 +120,17 @@ def without_axial_estimate(case):
     return replace(case, engine=replace(case.engine, estimate_axial_force=False))
 
 
+def without_planned_thrust_scale(case):
+    """``case`` (a burn–coast–burn one) with its NLPs planning the nominal thrust (the engine's predictions still
+    fly the estimate): ``AscentCoastGuidanceConfig.plan_thrust_scale`` off."""
+    if not hasattr(case.guidance, "plan_thrust_scale"):
+        raise ValueError(f"{case.name}: only the burn-coast-burn guidance plans with the thrust estimate")
+    return replace(case, guidance=replace(case.guidance, plan_thrust_scale=False))
+
+
 VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
-            "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate}
+            "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
+            "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -163,8 +172,8 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
         reports, marks, table = [r[1] for r in rows], [r[2] for r in rows], [r[3] for r in rows]
         print(f"## {base}, {len(rows)} seeds, {variant} (deadline clock {clock})")
         for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
-                    "final_mass_fraction", "final_time_s", "max_q_pa", "solve_time_median_s", "solve_time_p99_s",
-                    "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
+                    "final_mass_fraction", "final_time_s", "max_q_pa", "max_sensed_accel_g",
+                    "solve_time_median_s", "solve_time_p99_s", "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
                     "deadline_misses", "near_feasible_plans"):
             values = np.array([getattr(r, key) for r in reports])
             worst = values[np.argmax(np.abs(values))] if key != "final_mass_fraction" else values.min()
@@ -341,6 +350,9 @@ def main() -> int:
     parser.add_argument("--axial", choices=("on", "off", "both"), default=None,
                         help="dispersed: fly with the in-flight axial-force estimate (on, the default), without, or "
                              "both (paired); with air data. Overrides --air-data")
+    parser.add_argument("--thrust-plan", choices=("on", "off", "both"), default=None,
+                        help="dispersed, burn-coast-burn bases: the NLPs plan with the thrust estimate (on, the "
+                             "default), with the nominal thrust, or both (paired). Overrides --air-data and --axial")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
@@ -356,6 +368,9 @@ def main() -> int:
         if args.axial is not None:
             variants = {"both": ("with axial estimate", "without axial estimate"), "on": ("with axial estimate",),
                         "off": ("without axial estimate",)}[args.axial]
+        if args.thrust_plan is not None:
+            variants = {"both": ("thrust estimate planned", "nominal thrust planned"),
+                        "on": ("thrust estimate planned",), "off": ("nominal thrust planned",)}[args.thrust_plan]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:

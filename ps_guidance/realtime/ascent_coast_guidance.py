@@ -48,7 +48,7 @@ from ps_guidance.problems.rea.ascent_model import V_UNIT
 from ps_guidance.solve import Guess, PhaseGuess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
-from .ascent_guidance import (AIR_DENSITY, AXIAL_CORRECTION, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES,
+from .ascent_guidance import (AIR_DENSITY, AXIAL_CORRECTION, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES, THRUST_SCALE,
                               AscentFlightAdapter, add_air_parameters, add_flight_phase, add_orbit_insertion,
                               recovery_options)
 from .engine import engine_switches
@@ -140,6 +140,12 @@ class AscentCoastGuidanceConfig:
     axial_correction : the boost NLP's atmospheric phases carry the runtime parameters of an axial-force
         correction δC_A(M) (``ascent_guidance.AXIAL_CORRECTION``), which the engine estimates in flight
         (``EngineConfig.estimate_axial_force``). At 0 (no estimate) the NLP is the uncorrected one.
+    plan_thrust_scale : every NLP (all three modes) carries the runtime parameter ``ascent_guidance.THRUST_SCALE``,
+        set to the engine's thrust estimate (the axial estimator's joint fit when it runs), in its dynamics, mass
+        flow and 4 g row. Why: with the nominal thrust in the NLP a vehicle with 1.8 % more thrust than
+        commanded planned 4 g and flew 4.08 g, and one with less planned a burn it could not fly (session 14;
+        docs/realtime.md, session 15). False: the NLPs plan with the nominal thrust (the engine's predictions
+        still use the estimate).
     """
 
     near_duration: float = 20.0
@@ -179,6 +185,7 @@ class AscentCoastGuidanceConfig:
     recovery_mu_init: float | None = 1e-5
     recovery_push: float = 1e-6
     axial_correction: bool = True
+    plan_thrust_scale: bool = True
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -236,6 +243,8 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
                       objective_scale=0.05, description=f"Rea Ch. 8 ascent re-solved in flight ({mode} mode)")
     if mode == "boost":
         add_air_parameters(problem, axial_correction=config.axial_correction)
+    if config.plan_thrust_scale:
+        problem.add_runtime_parameter(THRUST_SCALE, 1.0, description="delivered / commanded thrust (in-flight estimate)")
     guesses = {"near": (0.0, config.near_duration), "burn1": (config.near_duration, 350.0), "burn2": (2000.0, 2010.0)}
     for index, name in enumerate(names):
         t0 = 0.0 if index == 0 else Free(0.0, config.tf_max, guess=guesses[name][0])
@@ -251,6 +260,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
                          q_factor_parameter=NEAR_Q_FACTOR if name == "near" else None,
                          axial_correction_parameters=(AXIAL_CORRECTION if atmospheric and config.axial_correction
                                                       else None),
+                         thrust_scale_parameter=THRUST_SCALE if config.plan_thrust_scale else None,
                          min_thrust_acceleration=(floor if name != "burn2" else
                                                   config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
@@ -592,7 +602,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                   first: bool = False) -> dict[str, tuple[float, float]]:
         self.mode = "boost" if first else self._mode_at(t0, previous)
         solver, cfg = self.solver, self.config
-        self.apply_air(solver)
+        self.apply_estimates(solver)
         reference = previous if previous is not None and not first else self._offline_guess()
         self._bootstrap_pending = bool(first)
         by_name = {name: pg for name, pg in reference.phases.items()} if isinstance(reference, Guess) else \

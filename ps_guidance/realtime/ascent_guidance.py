@@ -59,6 +59,22 @@ AXIAL_CORRECTION = tuple(f"axial_correction_{k}" for k in range(AXIAL_BASIS.size
 """Runtime parameters of the guidance NLPs: the coefficients c_k of δC_A(M) = Σ c_k φ_k(M), the engine's estimate
 of what the guidance's axial force coefficient misses (:class:`~.estimation.AxialForceEstimator`; 0 before any
 sample)."""
+THRUST_SCALE = "thrust_scale"
+"""Runtime parameter of the burn–coast–burn NLPs: delivered / commanded thrust, the engine's in-flight estimate
+(the joint fit of :class:`~.estimation.AxialForceEstimator`; 1 before any sample). The NLP's dynamics, mass flow
+and sensed-acceleration row fly s·T while T stays the commanded thrust, bounded by T_max."""
+
+
+class _DeliveredThrust:
+    """A phase's control namespace with ``T`` replaced by the delivered thrust s·T (the rest passed through)."""
+
+    __slots__ = ("_controls", "T")
+
+    def __init__(self, controls, scale):
+        self._controls, self.T = controls, scale * controls.T
+
+    def __getattr__(self, name):
+        return getattr(self._controls, name)
 
 
 @dataclass(frozen=True)
@@ -142,7 +158,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                      min_thrust_acceleration: float = 0.0, max_thrust_acceleration: float | None = None,
                      density_scale: float = 1.0, air_parameter: str | None = None,
                      q_factor_parameter: str | None = None,
-                     axial_correction_parameters: tuple[str, ...] | None = None) -> Phase:
+                     axial_correction_parameters: tuple[str, ...] | None = None,
+                     thrust_scale_parameter: str | None = None) -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
@@ -153,7 +170,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     ``air_parameter``: and times this runtime parameter of ``problem`` (the in-flight air-data estimate);
     ``q_factor_parameter``: the q row's q is multiplied by this runtime parameter (the wind's present effect);
     ``axial_correction_parameters``: the axial force coefficient is raised by δC_A(M) = Σ p[name_k] φ_k(M)
-    (:data:`AXIAL_BASIS`; the in-flight aerodynamic estimate)."""
+    (:data:`AXIAL_BASIS`; the in-flight aerodynamic estimate); ``thrust_scale_parameter``: the engine delivers
+    p[name] × the commanded thrust (dynamics, mass flow and the 4 g row; :data:`THRUST_SCALE`)."""
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     planned_air, model_aero = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -186,14 +204,18 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
             return model_aero
         return AxialCorrectedAerodynamics(model_aero, [p[name] for name in axial_correction_parameters], AXIAL_BASIS)
 
+    def _delivered(u, p):
+        return u if thrust_scale_parameter is None else _DeliveredThrust(u, p[thrust_scale_parameter])
+
     def _fq(x, u, p):
-        return ascent_flight_quantities(x, u, planet=planet, atmosphere=_air(p), aerodynamics=_aero(p))
+        return ascent_flight_quantities(x, _delivered(u, p), planet=planet, atmosphere=_air(p),
+                                        aerodynamics=_aero(p))
 
     def _q_limited(x, u, p):
         q = _fq(x, u, p).dynamic_pressure
         return q if q_factor_parameter is None else q * p[q_factor_parameter]
 
-    phase.dynamics(lambda t, x, u, p: ascent_rates(x, u, planet=planet, atmosphere=_air(p),
+    phase.dynamics(lambda t, x, u, p: ascent_rates(x, _delivered(u, p), planet=planet, atmosphere=_air(p),
                                                    aerodynamics=_aero(p), exhaust_velocity=v_exit))
 
     phase.add_path_constraint("unit quaternion |q|^2 = 1",
@@ -372,15 +394,18 @@ class AscentFlightAdapter(GuidanceProblem):
     def set_air(self, density_scale: float, q_factor: float = 1.0) -> None:
         """The estimates go into the predictions' air here (the wind factor into :meth:`dynamic_pressure`, which
         the near-term fallback uses) and into the NLP's runtime parameters at the next :meth:`configure`
-        (:meth:`apply_air`)."""
+        (:meth:`apply_estimates`)."""
         super().set_air(density_scale, q_factor)
         total = self._planned_density_scale * self.air_density_scale
         self._atmosphere = (self._standard_air if total == 1.0 else
                             DensityScaledAtmosphere(self._standard_air, total))
 
-    def apply_air(self, solver: Solver) -> None:
-        """Set the NLP's air parameters (when its phases fly through air) to the current estimates."""
+    def apply_estimates(self, solver: Solver) -> None:
+        """Set the NLP's estimate parameters to the engine's current estimates: the air (when its phases fly
+        through air), the axial-force correction, and the thrust scale (:attr:`thrust_model_scale`)."""
         index = solver.transcribed.runtime_index
+        if THRUST_SCALE in index:
+            solver.set_parameter(THRUST_SCALE, self.thrust_model_scale)
         if AIR_DENSITY in index:
             solver.set_parameter(AIR_DENSITY, self.air_density_scale)
         if NEAR_Q_FACTOR in index:
@@ -392,7 +417,7 @@ class AscentFlightAdapter(GuidanceProblem):
     # -- the axial force --------------------------------------------------------------------------------
     def set_axial_correction(self, corrections) -> None:
         """Fly the predictions with C_A raised by δC_A(M) = Σ c_k φ_k(M) (:data:`AXIAL_BASIS`), and the NLP at
-        its next :meth:`configure` (:meth:`apply_air`); the engine's :class:`~.estimation.AxialForceEstimator`."""
+        its next :meth:`configure` (:meth:`apply_estimates`); the engine's :class:`~.estimation.AxialForceEstimator`."""
         self.axial_corrections = np.array(corrections, dtype=float)
         self._aero = (self._model_aero if not np.any(self.axial_corrections) else
                       AxialCorrectedAerodynamics(self._model_aero, self.axial_corrections.tolist(), AXIAL_BASIS))
@@ -574,7 +599,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
     def configure(self, t0: float, states: Mapping[str, float], previous: Solution | None, *,
                   first: bool = False) -> dict[str, tuple[float, float]]:
         solver, first_phase = self.solver, self.phase_names[0]
-        self.apply_air(solver)
+        self.apply_estimates(solver)
         tf_previous = self.final_time(previous) if previous is not None else 960.0
         times = self._phase_times(t0, max(tf_previous, t0 + 1.0))
         solver.fix_initial_state(first_phase, states)
@@ -602,5 +627,5 @@ class AscentGuidanceProblem(AscentFlightAdapter):
 
 
 __all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
-           "AIR_DENSITY", "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "AIR_DENSITY", "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "THRUST_SCALE", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

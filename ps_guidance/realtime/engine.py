@@ -99,7 +99,9 @@ class EngineConfig:
         building the plan (coast search, attitude spline) after the solve, so the whole re-plan meets the
         budget and not only the IPOPT call.
     estimate_thrust_scale : estimate delivered/model thrust acceleration online from the measured states
-        (:class:`ThrustScaleEstimator`) and use it in the delay and cutoff predictions.
+        and use it in the delay, cutoff and fallback predictions, and in the NLPs that carry a thrust-scale
+        parameter (the burn–coast–burn guidance). The estimate is the joint fit of the axial estimator when
+        that runs (``estimate_axial_force``), else :class:`ThrustScaleEstimator` (exo-atmospheric samples only).
     estimate_air_density : estimate the air's density against the planned one, and the wind's present effect
         on q, from the measured states' air-data readings (:class:`AirDensityEstimator`; states without
         readings keep the density estimate and reset the wind factor) and fly them in the NLP (runtime
@@ -262,8 +264,8 @@ class GuidanceEngine:
             if reason is not None:
                 return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
             last, self._last_measured = self._last_measured, state
-            if self.config.estimate_thrust_scale:
-                self._update_thrust_estimate(last, state)
+            if self.config.estimate_thrust_scale and self.axial_estimator is None:
+                self._update_thrust_estimate(last, state)      # else the axial estimator's joint fit owns it
             if self.config.estimate_air_density:
                 self._update_air_estimate(state)
             if self.axial_estimator is not None:
@@ -589,6 +591,12 @@ class GuidanceEngine:
                                        adapter.thrust_model_scale, before, mach, flown)
         if not np.array_equal(corrections, before):
             adapter.set_axial_correction(corrections)
+        if self.config.estimate_thrust_scale:
+            # the joint fit's thrust scale is the engine's thrust estimate (predictions, and the NLPs that carry
+            # it): it samples the whole burn, in the air too, where the q < 5 Pa estimator takes none; session
+            # 14 measured it within 0.036 % at the end of 20 dispersed flights (the q-gated one had not moved
+            # from 1 by 60 s, against a truth of 0.987)
+            adapter.thrust_model_scale = float(np.clip(estimator.thrust_scale, *self.thrust_estimator.bounds))
 
     def _update_air_estimate(self, state: MeasuredState) -> None:
         """The air-data reading of ``state`` (none: NaN) into :class:`AirDensityEstimator`, and its density

@@ -114,7 +114,7 @@ def test_the_planner_flies_the_estimated_air_in_its_predictions_and_its_nlp():
     assert adapter.planned_air(state) == planned
     solver = adapter.solver
     index = solver.transcribed.runtime_index[AIR_DENSITY]
-    adapter.apply_air(solver)
+    adapter.apply_estimates(solver)
     assert solver.parameter_values[index] == pytest.approx(0.9)
     assert solver.parameter_values[solver.transcribed.runtime_index[NEAR_Q_FACTOR]] == pytest.approx(1.1)
     # the NLP's constraints at one point, with the parameter at 1 and at 0.9: the air-dependent rows move

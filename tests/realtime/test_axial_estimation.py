@@ -177,7 +177,7 @@ def test_the_adapter_flies_the_correction_in_its_nlp_parameters_and_its_predicti
     assert adapter.axial_force_model(x, attitude)[3] == pytest.approx(0.7)
     assert after[3:6] - before[3:6] == pytest.approx(-0.1 * qa_per_m * body_x, rel=1e-9, abs=1e-12)
     solver = adapter.solver                      # the boost mode's instance
-    adapter.apply_air(solver)
+    adapter.apply_estimates(solver)
     index = solver.transcribed.runtime_index
     assert [solver.parameter_values[index[name]] for name in AXIAL_CORRECTION] == [0.1] * AXIAL_BASIS.size
 
