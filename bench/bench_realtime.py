@@ -173,7 +173,8 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
         print(f"## {base}, {len(rows)} seeds, {variant} (deadline clock {clock})")
         for key in ("altitude_error_m", "speed_error_m_s", "eccentricity", "inclination_error_deg",
                     "final_mass_fraction", "final_time_s", "max_q_pa", "max_sensed_accel_g",
-                    "solve_time_median_s", "solve_time_p99_s", "replan_wall_median_s", "replan_wall_p99_s", "replan_cpu_median_s", "replan_cpu_p99_s",
+                    "solve_time_median_s", "solve_time_p99_s", "replan_wall_median_s", "replan_wall_p99_s",
+                    "replan_cpu_median_s", "replan_cpu_p99_s",
                     "deadline_misses", "near_feasible_plans"):
             values = np.array([getattr(r, key) for r in reports])
             worst = values[np.argmax(np.abs(values))] if key != "final_mass_fraction" else values.min()
