@@ -244,7 +244,8 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
     if mode == "boost":
         add_air_parameters(problem, axial_correction=config.axial_correction)
     if config.plan_thrust_scale:
-        problem.add_runtime_parameter(THRUST_SCALE, 1.0, description="delivered / commanded thrust (in-flight estimate)")
+        problem.add_runtime_parameter(THRUST_SCALE, 1.0,
+                                      description="delivered / commanded thrust (in-flight estimate)")
     guesses = {"near": (0.0, config.near_duration), "burn1": (config.near_duration, 350.0), "burn2": (2000.0, 2010.0)}
     for index, name in enumerate(names):
         t0 = 0.0 if index == 0 else Free(0.0, config.tf_max, guess=guesses[name][0])

@@ -626,6 +626,7 @@ class AscentGuidanceProblem(AscentFlightAdapter):
         return max(float(np.max(p.controls[SLACK])) for p in solution.phases) / self.q_max
 
 
-__all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE",
-           "AIR_DENSITY", "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "THRUST_SCALE", "add_air_parameters", "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+__all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE", "AIR_DENSITY",
+           "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "THRUST_SCALE", "add_air_parameters",
+           "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

@@ -186,7 +186,8 @@ class AxialForceEstimator:
                  bounds: tuple[float, float] = (-0.45, 0.6), prior_corrections=None):
         self.basis = basis
         self.velocity_sigma, self.mass_sigma, self.model_sigma = velocity_sigma, mass_sigma, model_sigma
-        self.flown_min_q_pa, self.max_interval_s, self.step_s, self.bounds = flown_min_q_pa, max_interval_s, step_s, bounds
+        self.flown_min_q_pa, self.max_interval_s = flown_min_q_pa, max_interval_s
+        self.step_s, self.bounds = step_s, bounds
         size = basis.size
         difference = np.diff(np.eye(size), axis=0)            # (K − 1) × K first differences
         prior = np.zeros((size + 1, size + 1))
