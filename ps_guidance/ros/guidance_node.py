@@ -433,6 +433,9 @@ def main(args: list[str] | None = None) -> int:
                 values["air_density_scale"] = f"{self.engine.problem.air_density_scale:.5f}"
                 values["air_q_factor"] = f"{self.engine.problem.air_q_factor:.5f}"
                 values["air_data_samples"] = self.engine.air_estimator.samples
+            if getattr(getattr(self.engine, "config", None), "estimate_thrust_scale", False):
+                # what the predictions (and the burn-coast-burn NLPs) fly: delivered / commanded thrust
+                values["thrust_scale"] = f"{self.engine.problem.thrust_model_scale:.5f}"
             axial = getattr(self.engine, "axial_estimator", None)
             if axial is not None:                       # the axial-force estimate (δC_A at a few Mach numbers)
                 values["axial_samples"] = axial.samples
