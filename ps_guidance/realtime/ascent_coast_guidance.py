@@ -146,6 +146,11 @@ class AscentCoastGuidanceConfig:
         commanded planned 4 g and flew 4.08 g, and one with less planned a burn it could not fly (session 14;
         docs/realtime.md, session 15). False: the NLPs plan with the nominal thrust (the engine's predictions
         still use the estimate).
+    thrust_scale_rate_per_s : the NLPs' THRUST_SCALE follows the engine's estimate at most this fast [1/s of
+        mission time]; the predictions fly the estimate itself. Why: the first estimate lands at t = 1 s with the
+        whole thrust error (1.6 % on a dispersed seed), and a re-solve warm-started from the nominal-thrust plan
+        then needed more than a timed budget; every following re-solve restarted from the same stale plan, and
+        the first 16 cycles missed their deadlines (session 17, docs/realtime.md). None: no slew.
     """
 
     near_duration: float = 20.0
@@ -186,6 +191,7 @@ class AscentCoastGuidanceConfig:
     recovery_push: float = 1e-6
     axial_correction: bool = True
     plan_thrust_scale: bool = True
+    thrust_scale_rate_per_s: float | None = 0.001
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -380,7 +386,27 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         self.apogee_cutoff_margin_flown_m: float | None = None   # the margin of the last apogee cut-off aim
         self._drag_model: tuple | None = None             # (time, drag-loss model) last fitted
         self._bootstrap_pending = False
+        self._planned_thrust = (None, 1.0)               # (mission time, THRUST_SCALE) of the last configure
         self.name = "rea_ascent_coast_guidance"
+
+    # -- the thrust the NLPs plan with ---------------------------------------------------------------------
+    @property
+    def planned_thrust_scale(self) -> float:
+        return self._planned_thrust[1]
+
+    def update_planned_thrust_scale(self, t0: float, *, first: bool = False) -> float:
+        """Move the NLPs' thrust scale toward the engine's estimate by at most ``thrust_scale_rate_per_s``
+        times the mission time since the last call (each :meth:`configure`; config docstring: why); a cold
+        start (``first``) takes the estimate itself. Returns the new value."""
+        target, rate = self.thrust_model_scale, self.config.thrust_scale_rate_per_s
+        last_time, planned = self._planned_thrust
+        if first or last_time is None or rate is None:
+            planned = target                         # a cold start has no previous plan to stay near
+        else:
+            step = rate * max(t0 - last_time, 0.0)
+            planned = float(np.clip(target, planned - step, planned + step))
+        self._planned_thrust = (t0, planned)
+        return planned
 
     # -- mode -----------------------------------------------------------------------------------------
     @property
@@ -603,6 +629,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                   first: bool = False) -> dict[str, tuple[float, float]]:
         self.mode = "boost" if first else self._mode_at(t0, previous)
         solver, cfg = self.solver, self.config
+        self.update_planned_thrust_scale(t0, first=first)
         self.apply_estimates(solver)
         reference = previous if previous is not None and not first else self._offline_guess()
         self._bootstrap_pending = bool(first)

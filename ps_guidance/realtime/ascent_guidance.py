@@ -400,12 +400,18 @@ class AscentFlightAdapter(GuidanceProblem):
         self._atmosphere = (self._standard_air if total == 1.0 else
                             DensityScaledAtmosphere(self._standard_air, total))
 
+    @property
+    def planned_thrust_scale(self) -> float:
+        """The thrust scale the NLPs that carry :data:`THRUST_SCALE` plan with: the engine's estimate
+        (:attr:`thrust_model_scale`); adapters may slew it (the burn–coast–burn guidance)."""
+        return self.thrust_model_scale
+
     def apply_estimates(self, solver: Solver) -> None:
         """Set the NLP's estimate parameters to the engine's current estimates: the air (when its phases fly
-        through air), the axial-force correction, and the thrust scale (:attr:`thrust_model_scale`)."""
+        through air), the axial-force correction, and the thrust scale (:attr:`planned_thrust_scale`)."""
         index = solver.transcribed.runtime_index
         if THRUST_SCALE in index:
-            solver.set_parameter(THRUST_SCALE, self.thrust_model_scale)
+            solver.set_parameter(THRUST_SCALE, self.planned_thrust_scale)
         if AIR_DENSITY in index:
             solver.set_parameter(AIR_DENSITY, self.air_density_scale)
         if NEAR_Q_FACTOR in index:

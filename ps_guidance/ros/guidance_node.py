@@ -436,6 +436,9 @@ def main(args: list[str] | None = None) -> int:
             if getattr(getattr(self.engine, "config", None), "estimate_thrust_scale", False):
                 # what the predictions (and the burn-coast-burn NLPs) fly: delivered / commanded thrust
                 values["thrust_scale"] = f"{self.engine.problem.thrust_model_scale:.5f}"
+                planned = getattr(self.engine.problem, "planned_thrust_scale", None)
+                if planned is not None:                 # what the NLPs plan with (slewed toward the estimate)
+                    values["planned_thrust_scale"] = f"{planned:.5f}"
             axial = getattr(self.engine, "axial_estimator", None)
             if axial is not None:                       # the axial-force estimate (δC_A at a few Mach numbers)
                 values["axial_samples"] = axial.samples

@@ -93,15 +93,31 @@ def test_the_burn_coast_burn_nlps_fly_the_thrust_estimate_in_dynamics_mass_flow_
     assert THRUST_SCALE not in [p.name for p in plain.runtime_parameters]
 
 
-def test_the_coast_guidance_sets_its_nlps_thrust_parameter_to_the_engines_estimate():
-    from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceProblem
+def test_the_coast_guidance_slews_its_nlps_thrust_parameter_to_the_engines_estimate():
+    """A cold start plans with the estimate itself; after it, the NLPs' THRUST_SCALE follows a new estimate
+    at ``thrust_scale_rate_per_s`` (0.1 %/s) and then stays on it; every mode's solver gets the planned value.
+    Why the slew: the whole 1.6 % error landing in one re-solve made the first 16 timed cycles of dispersed
+    seed 0 miss their deadlines (session 17: 22 misses against 3 with the nominal thrust planned)."""
+    from dataclasses import replace
+
+    from ps_guidance.realtime.ascent_coast_guidance import AscentCoastGuidanceConfig, AscentCoastGuidanceProblem
     from ps_guidance.realtime.ascent_guidance import THRUST_SCALE
     from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE
-    adapter = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE)
+    config = AscentCoastGuidanceConfig()
+    assert config.thrust_scale_rate_per_s == 0.001
+    adapter = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, config)
     adapter.thrust_model_scale = 1.0137
+    assert adapter.update_planned_thrust_scale(0.0, first=True) == 1.0137          # cold: no plan to stay near
+    adapter.thrust_model_scale = 0.982
+    planned = [adapter.update_planned_thrust_scale(t) for t in (1.0, 2.0, 2.0, 4.5, 40.0, 41.0)]
+    assert planned == pytest.approx([1.0127, 1.0117, 1.0117, 1.0092, 0.982, 0.982], abs=1e-12)
     for solver in adapter.solvers.values():
         adapter.apply_estimates(solver)
-        assert solver.parameter_values[solver.transcribed.runtime_index[THRUST_SCALE]] == 1.0137
+        assert solver.parameter_values[solver.transcribed.runtime_index[THRUST_SCALE]] == adapter.planned_thrust_scale
+    immediate = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, replace(config, thrust_scale_rate_per_s=None))
+    immediate.update_planned_thrust_scale(0.0, first=True)
+    immediate.thrust_model_scale = 0.982
+    assert immediate.update_planned_thrust_scale(1.0) == 0.982
 
 
 def test_with_the_axial_estimate_its_joint_thrust_scale_is_the_engines_thrust_estimate():
@@ -117,3 +133,5 @@ def test_with_the_axial_estimate_its_joint_thrust_scale_is_the_engines_thrust_es
     assert engine.thrust_estimator.samples == 0
     assert engine.problem.thrust_model_scale == engine.axial_estimator.thrust_scale
     assert engine.problem.thrust_model_scale == pytest.approx(case.dispersions.thrust_scale, abs=1e-3)
+    # the NLPs' slewed value has caught up (1.8 % at 0.1 %/s: 18 s)
+    assert engine.problem.planned_thrust_scale == engine.problem.thrust_model_scale
