@@ -128,9 +128,16 @@ def without_planned_thrust_scale(case):
     return replace(case, guidance=replace(case.guidance, plan_thrust_scale=False))
 
 
+def with_continuation(case, tol: float = 0.1):
+    """``case`` whose re-solve after a timed-out one starts from that one's iterate (``EngineConfig.
+    continuation_violation_tol``) instead of the last good plan."""
+    return replace(case, engine=replace(case.engine, continuation_violation_tol=tol))
+
+
 VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
-            "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale}
+            "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale,
+            "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -354,6 +361,10 @@ def main() -> int:
     parser.add_argument("--thrust-plan", choices=("on", "off", "both"), default=None,
                         help="dispersed, burn-coast-burn bases: the NLPs plan with the thrust estimate (on, the "
                              "default), with the nominal thrust, or both (paired). Overrides --air-data and --axial")
+    parser.add_argument("--continuation", choices=("on", "off", "both"), default=None,
+                        help="dispersed: after a timed-out re-solve, the next one starts from its iterate (on; "
+                             "EngineConfig.continuation_violation_tol 0.1), from the last good plan (off, the "
+                             "default), or both (paired). Overrides the other variant options")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
@@ -372,6 +383,9 @@ def main() -> int:
         if args.thrust_plan is not None:
             variants = {"both": ("thrust estimate planned", "nominal thrust planned"),
                         "on": ("thrust estimate planned",), "off": ("nominal thrust planned",)}[args.thrust_plan]
+        if args.continuation is not None:
+            variants = {"both": ("restart from the last plan", "timed-out iterate continued"),
+                        "on": ("timed-out iterate continued",), "off": ("restart from the last plan",)}[args.continuation]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:

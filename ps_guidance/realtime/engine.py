@@ -134,6 +134,13 @@ class EngineConfig:
     stop_before_overrun : with a wall budget, IPOPT's hard limit also stops a re-solve whose next iteration,
         if as long as its last, would end past the limit (``Solver.solve(stop_before_overrun=True)``). Why:
         the limit is checked between iterations, and plans delivered one iteration late are misses.
+    continuation_violation_tol : after a re-solve that timed out with no flyable iterate (the previous plan is
+        flown), the next re-solve warm-starts from the iterate it stopped on (the least-violating one with
+        ``deadline_feasibility_tol``), shifted onto the new horizon, when that iterate is finite, of the same
+        NLP, and its scaled violation is within this tolerance. It is never flown. Why: after a miss the next
+        cycle otherwise restarts from the same stale plan and may need the same too-long step again (session
+        17: 16 cycles in a row missed); continuing the iterate spreads one long solve over cycles, as
+        real-time iteration schemes do. None: restart from the last good plan.
     """
 
     latency_s: float = 0.0
@@ -163,6 +170,7 @@ class EngineConfig:
     recovery_switch_fraction: float | None = None
     deadline_feasibility_tol: float | None = None
     stop_before_overrun: bool = False
+    continuation_violation_tol: float | None = None
 
 
 @dataclass(frozen=True)
@@ -194,6 +202,7 @@ class GuidanceEngine:
         self.config = config
         self._active: tuple[ActivePlan, ActivePlan | None] | None = None
         self._good = None                 # last successful core Solution (warm-start source)
+        self._continuation = None         # a timed-out iterate the next re-solve starts from (never flown)
         self._solve_lock = threading.Lock()
         self._next_plan_id = 1
         self.records: list[ReplanRecord] = []
@@ -285,7 +294,10 @@ class GuidanceEngine:
             predicted = self._predict(state, t_start)
             states = adapter.states_from_measurement(predicted)
             times = adapter.configure(t_start, states, self._good)
-            guess = adapter.warm_guess(self._good, times) if self.config.shift_warm_start else self._good
+            source, self._continuation = self._continuation, None
+            if source is None or source.nlp.layout_key != adapter.solver.transcribed.layout_key:
+                source = self._good
+            guess = adapter.warm_guess(source, times) if self.config.shift_warm_start else source
             remaining = soft = None
             if wall_budget_s is not None:
                 elapsed = self._clock() - self._clock_started
@@ -328,6 +340,11 @@ class GuidanceEngine:
             self._recovering = not (solution.usable or capped_ok)
             if not (solution.usable or capped_ok):
                 why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
+                tol = self.config.continuation_violation_tol
+                if (tol is not None and solution.status == SolveStatus.TIME_LIMIT and np.all(np.isfinite(solution.nlp.x))
+                        and np.isfinite(solution.max_violation) and solution.max_violation <= tol):
+                    self._continuation = solution
+                    why += "; the next re-solve continues from its iterate"
                 return self._fallback(state, why, started, wall_budget_s, solution)
             self._good = solution          # capped: Rea flew (and restarted from) the capped iterate
             status = self._status_of(solution)

@@ -77,6 +77,34 @@ def test_zero_budget_falls_back_to_the_previous_plan_and_never_returns_nothing(a
     assert engine.replan(state_at(0.02, x + [1e-5, 0.05, -0.02]), 5.0).status == CommandStatus.OK
 
 
+@pytest.mark.parametrize("continuation", [True, False])
+def test_after_a_timed_out_re_solve_the_next_one_continues_from_its_iterate(adapter, monkeypatch, continuation):
+    """``continuation_violation_tol``: the iterate a timed-out re-solve stopped on (never flown: the previous
+    plan is) is the next re-solve's warm start; without it the next re-solve restarts from the last good plan."""
+    from ps_guidance.solve import SolveStatus
+    tol = 1e9 if continuation else None                 # any finite iterate: the test is about the plumbing
+    engine = GuidanceEngine(adapter, EngineConfig(terminal_time_s=0.015, continuation_violation_tol=tol))
+    x = np.array([1.0, 0.0, 1.0])
+    first = engine.initialize(state_at(0.0, x))
+    snapshot = engine.replan(state_at(0.01, x + [1e-5, 0.05, -0.02]), wall_budget_s=1e-9)
+    assert snapshot.status == CommandStatus.FALLBACK_PREVIOUS_PLAN and snapshot.plan_id == first.plan_id
+    assert ("continues from its iterate" in engine.command_at(0.012).reason) == continuation
+    sources, original = [], adapter.warm_guess
+
+    def recording(previous, times):
+        sources.append(previous)
+        return original(previous, times)
+
+    monkeypatch.setattr(adapter, "warm_guess", recording)
+    assert engine.replan(state_at(0.02, x + [1e-5, 0.05, -0.02]), 5.0).status == CommandStatus.OK
+    if continuation:
+        assert sources[0].status == SolveStatus.TIME_LIMIT
+    else:
+        assert sources[0].success
+    engine.replan(state_at(0.03, x + [1e-5, 0.05, -0.02]), 5.0)        # one-shot: back to the good plan
+    assert sources[1].success
+
+
 def test_command_at_is_consistent_while_another_thread_replans(adapter):
     engine = GuidanceEngine(adapter, EngineConfig(terminal_time_s=0.015))
     x = np.array([1.0, 0.0, 1.0])

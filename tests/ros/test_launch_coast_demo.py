@@ -50,3 +50,25 @@ def test_coast_was_flown_engine_off(coast_run):
     _, s = coast_run
     coast = s["status_counts"].get("5", 0)                  # CommandStatus.COAST
     assert coast * 0.1 > 1500.0                             # > 1500 s of the flight at 10 commands/s
+
+
+def test_diagnostics_report_the_thrust_estimate_and_the_value_the_nlps_plan_with(coast_run):
+    """/diagnostics carries ``thrust_scale`` (the joint fit's estimate) and ``planned_thrust_scale`` (the coast
+    NLPs' THRUST_SCALE, slewed toward it at 0.1 %/s); nominal thrust in the truth, so both end near 1 and
+    the slewed value never leaves the estimate by more than the slew can have lagged."""
+    from rclpy.serialization import deserialize_message
+    from diagnostic_msgs.msg import DiagnosticArray
+    from ps_guidance.recording.replay import read_bag
+
+    bag, _ = coast_run
+    pairs = []
+    for m in read_bag(bag, {"/diagnostics"}):
+        for status in deserialize_message(m.data, DiagnosticArray).status:
+            values = {kv.key: kv.value for kv in status.values}
+            if "planned_thrust_scale" in values:
+                pairs.append((float(values["thrust_scale"]), float(values["planned_thrust_scale"])))
+    assert len(pairs) >= 10
+    estimate, planned = pairs[-1]
+    assert estimate == pytest.approx(1.0, abs=3e-3)
+    assert planned == pytest.approx(estimate, abs=1e-3)
+    assert all(0.9 < p < 1.1 for _, p in pairs)
