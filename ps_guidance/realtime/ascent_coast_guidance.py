@@ -147,8 +147,8 @@ class AscentCoastGuidanceConfig:
         docs/realtime.md, session 15). False: the NLPs plan with the nominal thrust (the engine's predictions
         still use the estimate).
     thrust_scale_rate_per_s : the NLPs' THRUST_SCALE follows the engine's estimate at most this fast [1/s of
-        mission time]; the predictions fly the estimate itself. Why: the first estimate lands at t = 1 s with the
-        whole thrust error (1.6 % on a dispersed seed), and a re-solve warm-started from the nominal-thrust plan
+        mission time]; the predictions fly the estimate itself. Why: the first estimate lands at t = 1 s with most of
+        the thrust error (1.6 % of a dispersed seed's 1.9 %), and a re-solve warm-started from the nominal-thrust plan
         then needed more than a timed budget; every following re-solve restarted from the same stale plan, and
         the first 16 cycles missed their deadlines (session 17, docs/realtime.md). None: no slew.
     """
@@ -391,8 +391,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
 
     # -- the thrust the NLPs plan with ---------------------------------------------------------------------
     @property
-    def planned_thrust_scale(self) -> float:
-        return self._planned_thrust[1]
+    def planned_thrust_scale(self) -> float | None:
+        return self._planned_thrust[1] if self.config.plan_thrust_scale else None
 
     def update_planned_thrust_scale(self, t0: float, *, first: bool = False) -> float:
         """Move the NLPs' thrust scale toward the engine's estimate by at most ``thrust_scale_rate_per_s``

@@ -401,10 +401,10 @@ class AscentFlightAdapter(GuidanceProblem):
                             DensityScaledAtmosphere(self._standard_air, total))
 
     @property
-    def planned_thrust_scale(self) -> float:
-        """The thrust scale the NLPs that carry :data:`THRUST_SCALE` plan with: the engine's estimate
-        (:attr:`thrust_model_scale`); adapters may slew it (the burn–coast–burn guidance)."""
-        return self.thrust_model_scale
+    def planned_thrust_scale(self) -> float | None:
+        """The thrust scale this adapter's NLPs plan with (:data:`THRUST_SCALE`), None when they carry no such
+        parameter (here: they plan the nominal thrust; the burn–coast–burn guidance overrides this)."""
+        return None
 
     def apply_estimates(self, solver: Solver) -> None:
         """Set the NLP's estimate parameters to the engine's current estimates: the air (when its phases fly

@@ -271,7 +271,6 @@ def main(args: list[str] | None = None) -> int:
     from rclpy.parameter import Parameter
     from ps_guidance_msgs.msg import GuidanceCommand, GuidancePlan, VehicleState
 
-    from ps_guidance.realtime.ascent_guidance import THRUST_SCALE
     from ps_guidance.realtime.session import GuidanceSession
     from ps_guidance.realtime.types import CommandStatus
     from ps_guidance.realtime.vertical_ascent import VerticalAscentLaw
@@ -437,10 +436,9 @@ def main(args: list[str] | None = None) -> int:
             if getattr(getattr(self.engine, "config", None), "estimate_thrust_scale", False):
                 # what the predictions (and the burn-coast-burn NLPs) fly: delivered / commanded thrust
                 values["thrust_scale"] = f"{self.engine.problem.thrust_model_scale:.5f}"
-                solver = getattr(self.engine.problem, "solver", None)
-                index = getattr(getattr(solver, "transcribed", None), "runtime_index", {})
-                if THRUST_SCALE in index:               # the coast NLPs: slewed toward the estimate
-                    values["planned_thrust_scale"] = f"{self.engine.problem.planned_thrust_scale:.5f}"
+                planned = getattr(self.engine.problem, "planned_thrust_scale", None)
+                if planned is not None:                 # the coast NLPs: slewed toward the estimate
+                    values["planned_thrust_scale"] = f"{planned:.5f}"
             axial = getattr(self.engine, "axial_estimator", None)
             if axial is not None:                       # the axial-force estimate (δC_A at a few Mach numbers)
                 values["axial_samples"] = axial.samples

@@ -54,8 +54,8 @@ def test_coast_was_flown_engine_off(coast_run):
 
 def test_diagnostics_report_the_thrust_estimate_and_the_value_the_nlps_plan_with(coast_run):
     """/diagnostics carries ``thrust_scale`` (the joint fit's estimate) and ``planned_thrust_scale`` (the coast
-    NLPs' THRUST_SCALE, slewed toward it at 0.1 %/s); nominal thrust in the truth, so both end near 1 and
-    the slewed value never leaves the estimate by more than the slew can have lagged."""
+    NLPs' THRUST_SCALE, slewed toward it at 0.1 %/s); nominal thrust in the truth, so both end near 1, the
+    slewed value on the estimate, and the slewed value stays within ±10 % throughout."""
     from rclpy.serialization import deserialize_message
     from diagnostic_msgs.msg import DiagnosticArray
     from ps_guidance.recording.replay import read_bag
