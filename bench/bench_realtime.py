@@ -38,6 +38,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from ps_guidance.flight import case_named, fly, format_table, report_of  # noqa: E402
+from ps_guidance.flight.cases import with_compiled_derivatives  # noqa: E402
 from ps_guidance.flight.reference import (NOMINAL_MODEL, basin_optimum, converged_optimum,  # noqa: E402
                                           has_wind, long_coast_optimum, model_of)
 
@@ -137,7 +138,8 @@ def with_continuation(case, tol: float = 0.1):
 VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
             "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale,
-            "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation}
+            "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation,
+            "virtual machine": lambda case: case, "compiled derivatives": with_compiled_derivatives}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -218,17 +220,30 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
 
 
 
-def speed(seconds: float = 30.0) -> float:
+def speed(seconds: float = 30.0, compiled: bool = False) -> float:
     """ms per IPOPT iteration (IPOPT wall time over iterations) of the untimed ours-IV-coast re-solves over the
-    first ``seconds``, and the budget scale that emulates the reference machine on this one."""
+    first ``seconds``, and the budget scale that emulates the reference machine on this one. The reference was
+    measured with CasADi's virtual machine, so the scale comes from that flight; ``compiled`` also flies the same
+    seconds with compiled derivatives (identical iterates) and prints both figures and their ratio."""
+    def flown(case):
+        records = [r for r in fly(case, stop_time=seconds).engine.records if r.solved][1:]   # [0]: pre-flight
+        iterations = np.array([r.iterations for r in records])
+        times = np.array([r.solve_time_s for r in records])
+        return records, iterations, times, 1e3 * times.sum() / iterations.sum()
+
     case = with_clock(case_named("ours-IV-coast"), "untimed")
-    records = [r for r in fly(case, stop_time=seconds).engine.records if r.solved][1:]   # [0]: pre-flight
-    iterations = np.array([r.iterations for r in records])
-    times = np.array([r.solve_time_s for r in records])
-    ms = 1e3 * times.sum() / iterations.sum()
+    records, iterations, times, ms = flown(case)
     print(f"speed: {len(records)} re-solves, median {np.median(iterations):.0f} it, {1e3 * np.median(times):.1f} ms; "
           f"{ms:.2f} ms per iteration; reference {REFERENCE_MS_PER_ITERATION:.2f} ms: --budget-scale "
           f"{ms / REFERENCE_MS_PER_ITERATION:.2f} ({load()})", flush=True)
+    if compiled:
+        with_compiled_derivatives(case)                # fails early on a case without the option
+        _, c_iterations, c_times, c_ms = flown(with_compiled_derivatives(case))
+        same = "identical" if np.array_equal(c_iterations, iterations) else "DIFFERENT"
+        print(f"speed, compiled derivatives: median {np.median(c_iterations):.0f} it ({same} iteration counts), "
+              f"{1e3 * np.median(c_times):.1f} ms; {c_ms:.2f} ms per iteration; virtual machine / compiled: "
+              f"{ms / c_ms:.2f} per iteration, {np.median(times) / np.median(c_times):.2f} median re-solve "
+              f"({load()})", flush=True)
     return ms
 
 
@@ -365,10 +380,14 @@ def main() -> int:
                         help="dispersed: after a timed-out re-solve, the next one starts from its iterate (on; "
                              "EngineConfig.continuation_violation_tol 0.1), from the last good plan (off, the "
                              "default), or both (paired). Overrides the other variant options")
+    parser.add_argument("--compiled", choices=("on", "off", "both"), default=None,
+                        help="dispersed, burn-coast-burn bases: the NLPs' derivatives compiled to C (on), in CasADi's "
+                             "virtual machine (off, the default), or both (paired). Overrides the other variant "
+                             "options. speed: 'on' or 'both' also flies the compiled derivatives, side by side")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
-        speed()
+        speed(compiled=args.compiled in ("on", "both"))
     elif args.what == "cases":
         run_cases(args.cases, clock=args.clock, budget_scale=args.budget_scale)
     elif args.what == "resolve":
@@ -386,6 +405,9 @@ def main() -> int:
         if args.continuation is not None:
             variants = {"both": ("restart from the last plan", "timed-out iterate continued"),
                         "on": ("timed-out iterate continued",), "off": ("restart from the last plan",)}[args.continuation]
+        if args.compiled is not None:
+            variants = {"both": ("compiled derivatives", "virtual machine"), "on": ("compiled derivatives",),
+                        "off": ("virtual machine",)}[args.compiled]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:

@@ -70,6 +70,10 @@ def register(subparsers) -> None:
     fly.add_argument("--axial-prior", metavar="FILE", default=None,
                      help="burn-coast-burn cases: start the in-flight axial-force estimate from a previous flight's "
                           "(a fly --json output, its axial_estimate, or a JSON list of coefficients)")
+    fly.add_argument("--compiled", action="store_true",
+                     help="burn-coast-burn cases: the NLPs' derivatives as compiled C (same iterates, ~1.7x less CPU "
+                          "per IPOPT iteration; cached in $PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first "
+                          "run compiles for ~2 min)")
     fly.set_defaults(func=run_fly)
 
 
@@ -92,6 +96,13 @@ def run_fly(args) -> int:
     except KeyError as exc:
         print(exc.args[0], file=sys.stderr)
         return 2
+    if args.compiled:
+        from ps_guidance.flight.cases import with_compiled_derivatives
+        try:
+            case = with_compiled_derivatives(case)
+        except ValueError as exc:
+            print(f"--compiled: {exc}", file=sys.stderr)
+            return 2
     if args.axial_prior is not None:
         try:
             case = with_axial_prior(case, args.axial_prior)

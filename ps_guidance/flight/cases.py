@@ -179,5 +179,16 @@ def case_named(name: str, seed: int | None = None) -> FlightCase:
     return case if seed is None else draw_dispersions(case, seed)
 
 
+def with_compiled_derivatives(case: FlightCase) -> FlightCase:
+    """``case`` whose burn–coast–burn NLPs evaluate ∇²L, ∂g/∂x and ∇f as compiled C
+    (``AscentCoastGuidanceConfig.compiled_derivatives``: cached on disk, the first build compiles for ~2 min).
+    ValueError for a case with the single-phase guidance, where the option is not wired."""
+    if not isinstance(case.guidance, AscentCoastGuidanceConfig):
+        coast = ", ".join(name for name, c in CASES.items() if isinstance(c.guidance, AscentCoastGuidanceConfig))
+        raise ValueError(f"{case.name}: compiled derivatives are available for the burn-coast-burn cases "
+                         f"({coast}) and their dispersed variants")
+    return replace(case, guidance=replace(case.guidance, compiled_derivatives=True))
+
+
 __all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_AIR_DATA", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
-           "OURS_GUIDANCE", "case_named", "draw_dispersions"]
+           "OURS_GUIDANCE", "case_named", "draw_dispersions", "with_compiled_derivatives"]

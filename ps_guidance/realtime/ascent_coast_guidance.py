@@ -31,7 +31,7 @@ state, a few dm/s); the coast is drag-free and the Earth a point mass, like the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Mapping
 
@@ -151,6 +151,9 @@ class AscentCoastGuidanceConfig:
         the thrust error (1.6 % of a dispersed seed's 1.9 %), and a re-solve warm-started from the nominal-thrust plan
         then needed more than a timed budget; every following re-solve restarted from the same stale plan, and
         the first 16 cycles missed their deadlines (session 17, docs/realtime.md). None: no slew.
+    compiled_derivatives : the three NLPs' ∇²L, ∂g/∂x and ∇f run as compiled C (``SolverOptions``; cached on
+        disk, the first build compiles for ~2 min). Same iterates, ~1.7x less CPU per IPOPT iteration in the boost
+        re-solves (session 18). Off by default: a fresh machine would otherwise compile at the first start.
     """
 
     near_duration: float = 20.0
@@ -192,6 +195,7 @@ class AscentCoastGuidanceConfig:
     axial_correction: bool = True
     plan_thrust_scale: bool = True
     thrust_scale_rate_per_s: float | None = 0.001
+    compiled_derivatives: bool = False
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -371,6 +375,8 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         converged = WarmStartOptions(early_exit=False, mu_init=config.warm_mu_init, push=config.warm_push, tol=1e-8,
                                      ipopt=dict(config.warm_ipopt))
         self.problems = {mode: build_guidance_problem(mission, config, mode) for mode in MODES}
+        if config.compiled_derivatives:
+            solver_options = replace(solver_options or SolverOptions(), compiled_derivatives=True)
         self.solvers = {mode: Solver(transcribe(self.problems[mode], mode_mesh(config, mode), TranscriptionOptions()),
                                      solver_options, warm_options if mode == "boost" else converged,
                                      recovery_options(config) if mode == "boost" else None)

@@ -49,6 +49,9 @@ class SolverOptions:
     mumps_pivot_order: int | None = 0
     print_level: int = 0
     ipopt: Mapping[str, object] = field(default_factory=dict)
+    # ∇²L, ∂g/∂x and ∇f compiled to C (``solve/compiled.py``, cached on disk) instead of CasADi's virtual machine:
+    # same iterates, ~1.7x less CPU per iteration on the boost NLP; the first build of an NLP compiles (~2 min).
+    compiled_derivatives: bool = False
 
     def to_casadi(self) -> dict:
         options = {
@@ -226,6 +229,14 @@ class Solver:
         cold["iteration_callback"] = self._callback
         self._cold = ca.nlpsol(f"{tp.problem.name}_cold", "ipopt", tp.nlp, cold)
         shared = {name: self._cold.get_function(f"nlp_{name}") for name in ("hess_l", "jac_g", "grad_f")}
+        self.derivatives = "virtual machine"     # or "compiled"
+        self.compiled_libraries: dict[str, str] = {}
+        self.compile_time_s = 0.0                 # this build's compiling (0 when every library was cached)
+        if self.options.compiled_derivatives:
+            shared = self._compiled(shared)
+            if self.derivatives == "compiled":
+                cold.update({"hess_lag": shared["hess_l"], "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
+                self._cold = ca.nlpsol(f"{tp.problem.name}_cold", "ipopt", tp.nlp, cold)
         warm = self.warm_options.to_casadi(self.options)
         warm.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
                      "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
@@ -241,6 +252,21 @@ class Solver:
         self._g_function = self._cold.get_function("nlp_g")
         self.nlpsol_build_time_s = time.perf_counter() - started
         self.reset_bounds()
+
+    def _compiled(self, functions: dict) -> dict:
+        """``functions`` compiled (``solve/compiled.py``); without a C compiler, the same ones and a warning."""
+        import warnings
+        from ps_guidance.solve.compiled import CompilerUnavailable, compile_functions
+        try:
+            built = compile_functions(functions, progress=lambda line: print(f"[ps_guidance] {line}", flush=True))
+        except CompilerUnavailable as error:
+            warnings.warn(f"{self.transcribed.problem.name}: compiled derivatives requested, {error}; "
+                          "using CasADi's virtual machine", RuntimeWarning, stacklevel=3)
+            return functions
+        self.derivatives = "compiled"
+        self.compiled_libraries = {name: str(entry.library) for name, entry in built.items()}
+        self.compile_time_s = max((entry.compile_time_s for entry in built.values()), default=0.0)
+        return {name: entry.function for name, entry in built.items()}
 
     @property
     def build_time_s(self) -> float:
