@@ -38,7 +38,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from ps_guidance.flight import case_named, fly, format_table, report_of  # noqa: E402
-from ps_guidance.flight.cases import with_compiled_derivatives  # noqa: E402
+from ps_guidance.flight.cases import with_compiled_derivatives, with_derivatives  # noqa: E402
 from ps_guidance.flight.reference import (NOMINAL_MODEL, basin_optimum, converged_optimum,  # noqa: E402
                                           has_wind, long_coast_optimum, model_of)
 
@@ -139,7 +139,8 @@ VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
             "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale,
             "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation,
-            "virtual machine": lambda case: case, "compiled derivatives": with_compiled_derivatives}
+            "compiled derivatives": with_compiled_derivatives,
+            "virtual machine": lambda case: with_derivatives(case, "virtual-machine")}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -231,13 +232,12 @@ def speed(seconds: float = 30.0, compiled: bool = False) -> float:
         times = np.array([r.solve_time_s for r in records])
         return records, iterations, times, 1e3 * times.sum() / iterations.sum()
 
-    case = with_clock(case_named("ours-IV-coast"), "untimed")
+    case = with_derivatives(with_clock(case_named("ours-IV-coast"), "untimed"), "virtual-machine")
     records, iterations, times, ms = flown(case)
     print(f"speed: {len(records)} re-solves, median {np.median(iterations):.0f} it, {1e3 * np.median(times):.1f} ms; "
           f"{ms:.2f} ms per iteration; reference {REFERENCE_MS_PER_ITERATION:.2f} ms: --budget-scale "
           f"{ms / REFERENCE_MS_PER_ITERATION:.2f} ({load()})", flush=True)
     if compiled:
-        with_compiled_derivatives(case)                # fails early on a case without the option
         _, c_iterations, c_times, c_ms = flown(with_compiled_derivatives(case))
         same = "identical" if np.array_equal(c_iterations, iterations) else "DIFFERENT"
         print(f"speed, compiled derivatives: median {np.median(c_iterations):.0f} it ({same} iteration counts), "
@@ -381,9 +381,10 @@ def main() -> int:
                              "EngineConfig.continuation_violation_tol 0.1), from the last good plan (off, the "
                              "default), or both (paired). Overrides the other variant options")
     parser.add_argument("--compiled", choices=("on", "off", "both"), default=None,
-                        help="dispersed, burn-coast-burn bases: the NLPs' derivatives compiled to C (on), in CasADi's "
-                             "virtual machine (off, the default), or both (paired). Overrides the other variant "
-                             "options. speed: 'on' or 'both' also flies the compiled derivatives, side by side")
+                        help="dispersed: the guidance NLPs' derivatives compiled to C (on; the ours-*-coast cases' "
+                             "default), in CasADi's virtual machine (off), or both (paired). Overrides the other "
+                             "variant options. speed (always measures the virtual machine, the reference's): 'on' "
+                             "or 'both' also flies the compiled derivatives, side by side")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":

@@ -20,8 +20,8 @@ guidance_node:
     guidance_period_s: 0.0
     # pseudospectral/pendulum/npsat1_slew: wall-time budget per re-solve (0 = the case's budget; pendulum 0.5 s; npsat1_slew 10 s) [s]
     solve_budget_s: 0.0
-    # pseudospectral, burn-coast-burn cases (ours-*-coast): the NLPs' derivatives as compiled C (same iterates, ~1.7x less CPU per IPOPT iteration; cached in $PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first start compiles for ~2 min)
-    compiled_derivatives: false
+    # pseudospectral: how the guidance NLPs evaluate their derivatives: compiled C (same iterates, ~2x less CPU per IPOPT iteration on ours-IV-coast; cached in $PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first start compiles for ~2 min), CasADi's virtual machine, or as the case says (ours-*-coast compiled) (one of case, compiled, virtual-machine)
+    derivatives: "case"
     # pseudospectral/pendulum/npsat1_slew: answer a state that triggers a re-solve only after that re-solve (deterministic runs with a lockstep simulator)
     lockstep: false
     # pendulum: LGL points of the receding window

@@ -60,6 +60,10 @@ def register(sub) -> None:
                       help="run in real time at SPEED x wall clock instead of lockstep")
     demo.add_argument("--bag", type=Path, default=None, help="bag directory (default: bags/<time>_<case>)")
     demo.add_argument("--timeout", type=float, default=900.0, help="wall-time limit of the whole run, s")
+    demo.add_argument("--derivatives", choices=("case", "compiled", "virtual-machine"), default="case",
+                      help="launch cases: guidance_node's derivatives parameter: compiled C (cached in "
+                           "$PS_GUIDANCE_CACHE or ~/.cache/ps_guidance; the first run compiles, ~2 min for "
+                           "ours-IV-coast), CasADi's virtual machine, or the case's (ours-*-coast compiled)")
     demo.add_argument("--json", action="store_true", help="print one JSON object (summary + bag) at the end")
     demo.add_argument("--quiet", action="store_true", help="do not echo the nodes' output")
     demo.add_argument("--observers", type=int, default=0, metavar="N",
@@ -109,6 +113,10 @@ def choose_domain_id(environ: Mapping[str, str]) -> int:
 def run_demo(args) -> int:
     from ps_guidance.ros.processes import ManagedProcess, loopback_environment, python_module_argv, ros_args
 
+    if args.derivatives != "case" and (args.case == "vertical-ascent" or args.case in YAN_CASES):
+        print(f"--derivatives applies to the launch cases ({', '.join(DEMO_CASES)}), not {args.case}",
+              file=sys.stderr)
+        return 2
     domain = choose_domain_id(os.environ)
     env = loopback_environment(domain)
     env.pop(GUARD_DEFAULTED_DOMAIN_VARIABLE, None)      # the children's domain is chosen, not the guard's default
@@ -167,7 +175,7 @@ def run_demo(args) -> int:
                           step_s=min(0.02, args.cycle or 0.1), t_final_s=case.max_time_s, command_timeout_s=60.0,
                           density_scale=float(args.density_scale), air_data=case.air_data is not None)
         guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
-                               stale_after_s=30.0)
+                               stale_after_s=30.0, derivatives=args.derivatives)
         if args.realtime is None:
             # Lockstep: simulated time waits for each re-solve, so a wall-time budget would only make the
             # flight depend on machine load. Converge instead (the budget still caps a runaway solve).
@@ -186,7 +194,9 @@ def run_demo(args) -> int:
                                   logs / "guidance.log", echo)
         children.append(guidance)
         say("demo: waiting for guidance (pre-flight solve) ...")
-        guidance.wait_for_line("guidance_node up", 300.0)
+        # a cold cache of compiled derivatives makes the node compile before its pre-flight solve
+        compiles = args.derivatives == "compiled" or (args.derivatives == "case" and args.case.endswith("-coast"))
+        guidance.wait_for_line("guidance_node up", 300.0 + (900.0 if compiles else 0.0))
         for topic in ("/guidance/command", "/guidance/thrust", "/guidance/attitude"):
             recorder.wait_for_line(f"RECORDER_MATCHED {topic}", 30.0)
         sim = ManagedProcess("sim", python_module_argv("sim_node.node", *ros_args(sim_params)), env,

@@ -70,10 +70,11 @@ def register(subparsers) -> None:
     fly.add_argument("--axial-prior", metavar="FILE", default=None,
                      help="burn-coast-burn cases: start the in-flight axial-force estimate from a previous flight's "
                           "(a fly --json output, its axial_estimate, or a JSON list of coefficients)")
-    fly.add_argument("--compiled", action="store_true",
-                     help="burn-coast-burn cases: the NLPs' derivatives as compiled C (same iterates, ~1.7x less CPU "
-                          "per IPOPT iteration; cached in $PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first "
-                          "run compiles for ~2 min)")
+    fly.add_argument("--derivatives", choices=("case", "compiled", "virtual-machine"), default="case",
+                     help="launch cases: the guidance NLPs' derivatives as compiled C (same iterates, ~2x less CPU "
+                          "per IPOPT iteration on ours-IV-coast; cached in $PS_GUIDANCE_CACHE or "
+                          "~/.cache/ps_guidance, the first build compiles for ~2 min) or in CasADi's virtual machine; "
+                          "default: the case's (ours-*-coast compiled, the others not)")
     fly.set_defaults(func=run_fly)
 
 
@@ -96,12 +97,12 @@ def run_fly(args) -> int:
     except KeyError as exc:
         print(exc.args[0], file=sys.stderr)
         return 2
-    if args.compiled:
-        from ps_guidance.flight.cases import with_compiled_derivatives
+    if args.derivatives != "case":
+        from ps_guidance.flight.cases import with_derivatives
         try:
-            case = with_compiled_derivatives(case)
+            case = with_derivatives(case, args.derivatives)
         except ValueError as exc:
-            print(f"--compiled: {exc}", file=sys.stderr)
+            print(f"--derivatives: {exc}", file=sys.stderr)
             return 2
     if args.axial_prior is not None:
         try:

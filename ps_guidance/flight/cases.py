@@ -113,9 +113,11 @@ OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
 """The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;
 the dispersed flights add a fixed q calibration bias of up to ±1 %). Rea's vehicle has none (Cases I-IV)."""
 
-OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig()
+OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True)
 """Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
-Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`."""
+Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`. Its
+derivatives run as compiled C (cached; the first build on a machine compiles for ~2 min): in 20 timed dispersed
+flights the misses fell from 77 to 14 and the emulated median re-plan from 55–72 to 19–30 ms (session 18)."""
 
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",
@@ -179,16 +181,27 @@ def case_named(name: str, seed: int | None = None) -> FlightCase:
     return case if seed is None else draw_dispersions(case, seed)
 
 
+DERIVATIVES = ("case", "compiled", "virtual-machine")
+"""How a flight's guidance NLPs evaluate their derivatives: as the case says (the ``ours-*-coast`` cases compile,
+the others do not), compiled C, or CasADi's virtual machine."""
+
+
+def with_derivatives(case: FlightCase, derivatives: str = "compiled") -> FlightCase:
+    """``case`` whose guidance NLPs evaluate ∇²L, ∂g/∂x and ∇f as ``derivatives`` (:data:`DERIVATIVES`;
+    compiled: ``compiled_derivatives`` of its guidance config, cached on disk, the first build compiles, ~2 min
+    for the burn–coast–burn boost NLP). ValueError for an unknown choice."""
+    if derivatives not in DERIVATIVES:
+        raise ValueError(f"derivatives must be one of {', '.join(DERIVATIVES)}, not {derivatives!r}")
+    if derivatives == "case":
+        return case
+    return replace(case, guidance=replace(case.guidance, compiled_derivatives=derivatives == "compiled"))
+
+
 def with_compiled_derivatives(case: FlightCase) -> FlightCase:
-    """``case`` whose burn–coast–burn NLPs evaluate ∇²L, ∂g/∂x and ∇f as compiled C
-    (``AscentCoastGuidanceConfig.compiled_derivatives``: cached on disk, the first build compiles for ~2 min).
-    ValueError for a case with the single-phase guidance, where the option is not wired."""
-    if not isinstance(case.guidance, AscentCoastGuidanceConfig):
-        coast = ", ".join(name for name, c in CASES.items() if isinstance(c.guidance, AscentCoastGuidanceConfig))
-        raise ValueError(f"{case.name}: compiled derivatives are available for the burn-coast-burn cases "
-                         f"({coast}) and their dispersed variants")
-    return replace(case, guidance=replace(case.guidance, compiled_derivatives=True))
+    """``case`` with compiled derivatives (:func:`with_derivatives`)."""
+    return with_derivatives(case, "compiled")
 
 
 __all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_AIR_DATA", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
-           "OURS_GUIDANCE", "case_named", "draw_dispersions", "with_compiled_derivatives"]
+           "OURS_GUIDANCE", "DERIVATIVES", "case_named", "draw_dispersions", "with_compiled_derivatives",
+           "with_derivatives"]

@@ -113,6 +113,8 @@ class AscentGuidanceConfig:
         interior t_f ≈ 1445 s (tabular) with 2.3 % more final mass, and the closed loop then stays in that
         basin (``tf_rate_limit``); the pre-flight guidance solve keeps the same bound (re-solves do not).
         None: Rea's short-coast seed.
+    compiled_derivatives : the NLP's ∇²L, ∂g/∂x and ∇f run as compiled C (``SolverOptions``; cached on disk, the
+        first build compiles). Same iterates, less CPU per IPOPT iteration (session 18). Off by default.
     """
 
     near_duration: float | None = 20.0
@@ -133,6 +135,7 @@ class AscentGuidanceConfig:
     preflight_tf_min: float | None = None
     recovery_mu_init: float | None = None
     recovery_push: float = 1e-6
+    compiled_derivatives: bool = False
 
 
 def recovery_options(config) -> WarmStartOptions | None:
@@ -570,6 +573,8 @@ class AscentGuidanceProblem(AscentFlightAdapter):
         if warm_options is None:
             warm_options = WarmStartOptions(early_exit=True, mu_init=config.warm_mu_init, push=config.warm_push,
                                             ipopt=dict(config.warm_ipopt))
+        if config.compiled_derivatives:
+            solver_options = replace(solver_options or SolverOptions(), compiled_derivatives=True)
         self.solver = Solver(transcribed, solver_options, warm_options, recovery_options(config))
         self._preflight = preflight
 

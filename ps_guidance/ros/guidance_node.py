@@ -71,9 +71,11 @@ GUIDANCE_PARAMETERS = (
                   1000.0),
     ParameterSpec("solve_budget_s", float, 0.0, "pseudospectral/pendulum/npsat1_slew: wall-time budget per "
                   "re-solve (0 = the case's budget; pendulum 0.5 s; npsat1_slew 10 s)", "s", 0.0, 600.0, live=True),
-    ParameterSpec("compiled_derivatives", bool, False, "pseudospectral, burn-coast-burn cases (ours-*-coast): the "
-                  "NLPs' derivatives as compiled C (same iterates, ~1.7x less CPU per IPOPT iteration; cached in "
-                  "$PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first start compiles for ~2 min)"),
+    ParameterSpec("derivatives", str, "case", "pseudospectral: how the guidance NLPs evaluate their derivatives: "
+                  "compiled C (same iterates, ~2x less CPU per IPOPT iteration on ours-IV-coast; cached in "
+                  "$PS_GUIDANCE_CACHE or ~/.cache/ps_guidance, the first start compiles for ~2 min), CasADi's "
+                  "virtual machine, or as the case says (ours-*-coast compiled)",
+                  choices=("case", "compiled", "virtual-machine")),
     ParameterSpec("lockstep", bool, False, "pseudospectral/pendulum/npsat1_slew: answer a state that triggers a "
                   "re-solve only after that re-solve (deterministic runs with a lockstep simulator)"),
     ParameterSpec("pendulum_points", int, 32, "pendulum: LGL points of the receding window", "", 8, 128),
@@ -246,17 +248,16 @@ def build_pendulum_law(points: int, horizon_s: float, inner_loop: bool, outer_de
     return engine, PendulumLaw(engine, inner, inner_delay_s, compensate), nominal
 
 
-def build_pseudospectral_engine(case_name: str, compiled_derivatives: bool = False):
-    """Engine and nominal launch state of a flight case (the guidance's pre-flight knowledge); ValueError if
-    ``compiled_derivatives`` is asked of a case without the burn–coast–burn guidance."""
-    from ps_guidance.flight.cases import case_named, with_compiled_derivatives
+def build_pseudospectral_engine(case_name: str, derivatives: str = "case"):
+    """Engine and nominal launch state of a flight case (the guidance's pre-flight knowledge), its NLPs'
+    derivatives as ``derivatives`` says (``flight.cases.DERIVATIVES``)."""
+    from ps_guidance.flight.cases import case_named, with_derivatives
     from ps_guidance.flight.simulator import build_engine
     from ps_guidance.models import REA_SINGLE_STAGE_GUIDANCE, launch_initial_state
     from ps_guidance.realtime.types import MeasuredState
 
     case = case_named(case_name)
-    if compiled_derivatives:
-        case = with_compiled_derivatives(case)
+    case = with_derivatives(case, derivatives)
     mission = REA_SINGLE_STAGE_GUIDANCE
     start = launch_initial_state(mission.launch_site, mission.vehicle.planet)
     nominal = MeasuredState(time=0.0, position=start.position, velocity=start.velocity,
@@ -297,10 +298,13 @@ def main(args: list[str] | None = None) -> int:
             # -- guidance law -------------------------------------------------
             if self.params["law"] == "pseudospectral":
                 case, self.engine, nominal = build_pseudospectral_engine(self.params["case"],
-                                                                       self.params["compiled_derivatives"])
+                                                                       self.params["derivatives"])
                 self.period = self.params["guidance_period_s"] or case.cycle_s
                 self.budget = self.params["solve_budget_s"] or case.wall_budget_s
-                self.get_logger().info(f"pre-flight solve for case {case.name} ...")
+                adapter = self.engine.problem
+                solvers = getattr(adapter, "solvers", None) or {"": adapter.solver}
+                self.get_logger().info(f"pre-flight solve for case {case.name} (derivatives: "
+                                       f"{', '.join(sorted({s.derivatives for s in solvers.values()}))}) ...")
                 snapshot = self.engine.initialize(nominal)      # raises: no plan, nothing to fly
                 self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
                                        f"{snapshot.solve_time:.2f} s, objective {snapshot.objective:.6f}")

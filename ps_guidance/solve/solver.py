@@ -50,7 +50,7 @@ class SolverOptions:
     print_level: int = 0
     ipopt: Mapping[str, object] = field(default_factory=dict)
     # ∇²L, ∂g/∂x and ∇f compiled to C (``solve/compiled.py``, cached on disk) instead of CasADi's virtual machine:
-    # same iterates, ~1.7x less CPU per iteration on the boost NLP; the first build of an NLP compiles (~2 min).
+    # same iterates, ~2x less CPU per iteration on the boost NLP; the first build of an NLP compiles (~2 min).
     compiled_derivatives: bool = False
 
     def to_casadi(self) -> dict:

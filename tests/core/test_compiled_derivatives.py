@@ -1,6 +1,7 @@
 """Compiled derivative functions (``solve/compiled.py``): the same NLP solved with the same iterates, a second
 build served from the cache, a damaged cache file rebuilt, and no compiler a warning rather than a failure."""
 import os
+from dataclasses import replace
 import shutil
 import subprocess
 import sys
@@ -68,3 +69,23 @@ def test_without_a_compiler_the_solver_warns_and_keeps_the_virtual_machine(cache
     with pytest.warns(RuntimeWarning, match="no C compiler"):
         solver = _goddard(True)
     assert solver.derivatives == "virtual machine" and solver.solve().success
+
+
+def test_a_coast_guidance_flight_is_the_same_with_compiled_derivatives():
+    """ours-IV-coast untimed (deterministic) for its first 12 s: the same re-plans, iterate for iterate. Uses the
+    user cache (``~/.cache/ps_guidance``): on a fresh machine the boost NLP compiles here once (~2 min)."""
+    import numpy as np
+
+    from ps_guidance.flight import case_named, fly
+    from ps_guidance.flight.cases import with_derivatives
+
+    case = replace(case_named("ours-IV-coast"), wall_budget_s=None)
+    assert case.guidance.compiled_derivatives                         # the shipped coast guidance compiles
+    runs = {mode: fly(with_derivatives(case, mode), stop_time=12.0) for mode in ("compiled", "virtual-machine")}
+    solvers = {mode: run.engine.problem.solvers["boost"] for mode, run in runs.items()}
+    assert solvers["compiled"].derivatives == "compiled" and solvers["virtual-machine"].derivatives == "virtual machine"
+    records = {mode: [r for r in run.engine.records if r.solved] for mode, run in runs.items()}
+    assert len(records["compiled"]) == len(records["virtual-machine"]) >= 10
+    for a, b in zip(records["compiled"], records["virtual-machine"]):
+        assert a.iterations == b.iterations and a.status == b.status
+    assert np.allclose(runs["compiled"].states[-1], runs["virtual-machine"].states[-1], rtol=1e-9, atol=1e-6)
