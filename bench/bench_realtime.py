@@ -364,7 +364,7 @@ def main() -> int:
                         help="deadline clock of the engine (thread_cpu emulates a dedicated core on a shared machine; "
                              "untimed: no re-plan budget, deterministic)")
     parser.add_argument("--budget-scale", type=float, default=1.0,
-                        help="cases/dispersed: re-plan budget times this (the latency is unchanged): emulates a "
+                        help="cases/dispersed/period: re-plan budget times this (the latency is unchanged): emulates a "
                              "machine this much faster per IPOPT iteration; measure it with the 'speed' verb")
     parser.add_argument("--jobs", type=int, default=1, help="dispersed: flights in parallel processes")
     parser.add_argument("--air-data", choices=("on", "off", "both"), default="on",
@@ -415,15 +415,16 @@ def main() -> int:
         for period in args.periods:
             case = case_named(args.period_case)
             budget = min(case.wall_budget_s, 0.4 * period)
-            case = replace(case, cycle_s=period, wall_budget_s=budget,
+            # the latency (the flown timeline) is the emulated machine's budget; only the cut is scaled
+            case = replace(case, cycle_s=period, wall_budget_s=budget * args.budget_scale,
                            engine=replace(case.engine, latency_s=budget, deadline_clock=args.clock),
                            name=f"{args.period_case}@{period}s")
             report = report_of(fly(case))
             mark = yardsticks(case.truth_aero, report)
             print(f"period {period} s: " + json.dumps(report.to_json()), flush=True)
-            print(f"period {period} s (budget {1e3 * budget:.0f} ms): mass {mark['vs_basin_pct']:+.3f} % vs "
-                  f"{mark['basin_optimum']:.6f}; targets {targets(report, mark['basin_optimum'], args.clock)}",
-                  flush=True)
+            print(f"period {period} s (budget {1e3 * budget:.0f} ms x {args.budget_scale:g}): mass "
+                  f"{mark['vs_basin_pct']:+.3f} % vs {mark['basin_optimum']:.6f}; targets "
+                  f"{targets(report, mark['basin_optimum'], args.clock, args.budget_scale)}", flush=True)
         print(load())
     return 0
 

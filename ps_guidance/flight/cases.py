@@ -117,7 +117,7 @@ OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True)
 """Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
 Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`. Its
 derivatives run as compiled C (cached; the first build on a machine compiles for ~2 min): in 20 timed dispersed
-flights the misses fell from 77 to 14 and the emulated median re-plan from 55–72 to 19–30 ms (session 18)."""
+flights the misses fell from 77 to 14 and the emulated median re-plan CPU from 55–72 to 30–41 ms (session 18)."""
 
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",
