@@ -254,12 +254,14 @@ class Solver:
         self.reset_bounds()
 
     def _compiled(self, functions: dict) -> dict:
-        """``functions`` compiled (``solve/compiled.py``); without a C compiler, the same ones and a warning."""
+        """``functions`` compiled (``solve/compiled.py``); without a C compiler, or if a compile fails, the same
+        ones and a RuntimeWarning."""
         import warnings
         from ps_guidance.solve.compiled import CompilerUnavailable, compile_functions
         try:
             built = compile_functions(functions, progress=lambda line: print(f"[ps_guidance] {line}", flush=True))
-        except CompilerUnavailable as error:
+        except (CompilerUnavailable, RuntimeError, OSError) as error:
+            # a guidance that cannot compile still flies: the same NLP, evaluated more slowly
             warnings.warn(f"{self.transcribed.problem.name}: compiled derivatives requested, {error}; "
                           "using CasADi's virtual machine", RuntimeWarning, stacklevel=3)
             return functions

@@ -71,6 +71,14 @@ def test_without_a_compiler_the_solver_warns_and_keeps_the_virtual_machine(cache
     assert solver.derivatives == "virtual machine" and solver.solve().success
 
 
+def test_a_failing_compiler_leaves_the_virtual_machine_and_says_why(cache, monkeypatch):
+    monkeypatch.setenv("CC", shutil.which("false") or "/bin/false")
+    with pytest.warns(RuntimeWarning, match="compiling nlp_.* failed"):
+        solver = _goddard(True)
+    assert solver.derivatives == "virtual machine" and solver.solve().success
+    assert not list(cache.glob("*.so"))
+
+
 def test_a_coast_guidance_flight_is_the_same_with_compiled_derivatives():
     """ours-IV-coast untimed (deterministic) for its first 12 s: the same re-plans, iterate for iterate. Uses the
     user cache (``~/.cache/ps_guidance``): on a fresh machine the boost NLP compiles here once (~2 min)."""
