@@ -105,35 +105,35 @@ def compile_functions(functions: Mapping[str, ca.Function], *, cache: Path | Non
     cache.mkdir(parents=True, exist_ok=True)
     results: dict[str, CompiledFunction] = {}
     batch_started = time.perf_counter()
-    pending = []           # (label, function, key, process, started, source directory, library path)
-    for label, function in functions.items():
-        key = _key(function, command)
-        library = cache / f"{function.name()}_{key}.so"
-        symbol = f"{function.name()}_{key}"
-        if library.exists():
-            try:
-                loaded = ca.external(symbol, str(library))
-                if _agrees(loaded, function):
-                    results[label] = CompiledFunction(label, loaded, library, True, 0.0)
-                    continue
-            except RuntimeError:
-                pass
-            library.unlink(missing_ok=True)          # stale or damaged: rebuild it
-        started = time.perf_counter()
-        inputs = function.sx_in()
-        reduced = ca.Function(symbol, inputs, function.call(inputs), function.name_in(), function.name_out(),
-                              {"cse": True})
-        workdir = Path(tempfile.mkdtemp(prefix="ps_guidance_cc_", dir=cache))
-        generator = ca.CodeGenerator(f"{symbol}.c", {"with_header": False})
-        generator.add(reduced)
-        generator.generate(str(workdir) + os.sep)
-        target = workdir / f"{symbol}.so"
-        if progress:
-            progress(f"compiling {function.name()} ({function.n_nodes()} SX nodes) into {library} ...")
-        process = subprocess.Popen([*command, str(workdir / f"{symbol}.c"), "-o", str(target), "-lm"],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        pending.append((label, function, symbol, process, started, workdir, target, library))
-    try:
+    pending = []           # (label, function, symbol, process, started, work directory, target, library)
+    try:                   # every compiler process started is ended below, also when a later step raises
+        for label, function in functions.items():
+            key = _key(function, command)
+            library = cache / f"{function.name()}_{key}.so"
+            symbol = f"{function.name()}_{key}"
+            if library.exists():
+                try:
+                    loaded = ca.external(symbol, str(library))
+                    if _agrees(loaded, function):
+                        results[label] = CompiledFunction(label, loaded, library, True, 0.0)
+                        continue
+                except RuntimeError:
+                    pass
+                library.unlink(missing_ok=True)          # stale or damaged: rebuild it
+            started = time.perf_counter()
+            inputs = function.sx_in()
+            reduced = ca.Function(symbol, inputs, function.call(inputs), function.name_in(), function.name_out(),
+                                  {"cse": True})
+            workdir = Path(tempfile.mkdtemp(prefix="ps_guidance_cc_", dir=cache))
+            generator = ca.CodeGenerator(f"{symbol}.c", {"with_header": False})
+            generator.add(reduced)
+            generator.generate(str(workdir) + os.sep)
+            target = workdir / f"{symbol}.so"
+            if progress:
+                progress(f"compiling {function.name()} ({function.n_nodes()} SX nodes) into {library} ...")
+            process = subprocess.Popen([*command, str(workdir / f"{symbol}.c"), "-o", str(target), "-lm"],
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            pending.append((label, function, symbol, process, started, workdir, target, library))
         for label, function, symbol, process, started, workdir, target, library in pending:
             left = max(timeout_s - (time.perf_counter() - started), 1.0)
             try:
