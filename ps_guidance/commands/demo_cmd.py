@@ -133,6 +133,7 @@ def run_demo(args) -> int:
     # guidance + recorder (+ observers) must listen before the first state goes out
     sim_params = {"min_state_subscribers": 2 + args.observers, "min_clock_subscribers": 2}
     guidance_params = {"use_sim_time": True}
+    compiles = False                    # the guidance node compiles its NLPs' derivatives before it is up
     if args.case == "vertical-ascent":
         sim_params.update(scenario="vertical_ascent", cycle_s=args.cycle or 0.5)
     elif args.case == "yan-pendulum":
@@ -168,7 +169,7 @@ def run_demo(args) -> int:
         if args.period:
             guidance_params.update(guidance_period_s=args.period)
     else:
-        from ps_guidance.flight.cases import case_named
+        from ps_guidance.flight.cases import case_named, with_derivatives
 
         case = case_named(args.case)
         sim_params.update(scenario="rea_single_stage", truth_aero=case.truth_aero, cycle_s=args.cycle or 0.1,
@@ -176,6 +177,7 @@ def run_demo(args) -> int:
                           density_scale=float(args.density_scale), air_data=case.air_data is not None)
         guidance_params.update(law="pseudospectral", case=args.case, lockstep=args.realtime is None,
                                stale_after_s=30.0, derivatives=args.derivatives)
+        compiles = with_derivatives(case, args.derivatives).guidance.compiled_derivatives
         if args.realtime is None:
             # Lockstep: simulated time waits for each re-solve, so a wall-time budget would only make the
             # flight depend on machine load. Converge instead (the budget still caps a runaway solve).
@@ -195,7 +197,6 @@ def run_demo(args) -> int:
         children.append(guidance)
         say("demo: waiting for guidance (pre-flight solve) ...")
         # a cold cache of compiled derivatives makes the node compile before its pre-flight solve
-        compiles = args.derivatives == "compiled" or (args.derivatives == "case" and args.case.endswith("-coast"))
         guidance.wait_for_line("guidance_node up", 300.0 + (900.0 if compiles else 0.0))
         for topic in ("/guidance/command", "/guidance/thrust", "/guidance/attitude"):
             recorder.wait_for_line(f"RECORDER_MATCHED {topic}", 30.0)

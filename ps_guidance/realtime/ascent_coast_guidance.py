@@ -153,7 +153,7 @@ class AscentCoastGuidanceConfig:
         the first 16 cycles missed their deadlines (session 17, docs/realtime.md). None: no slew.
     compiled_derivatives : the three NLPs' ∇²L, ∂g/∂x and ∇f run as compiled C (``SolverOptions``; cached on
         disk, the first build compiles for ~2 min). Same iterates, ~2x less CPU per IPOPT iteration in the boost
-        re-solves (session 18). Off by default: a fresh machine would otherwise compile at the first start.
+        re-solves (session 18). Off in this dataclass; :data:`flight.cases.OURS_COAST_GUIDANCE` turns it on.
     """
 
     near_duration: float = 20.0

@@ -409,6 +409,13 @@ class AscentFlightAdapter(GuidanceProblem):
         parameter (here: they plan the nominal thrust; the burn–coast–burn guidance overrides this)."""
         return None
 
+    @property
+    def derivatives(self) -> str:
+        """How this adapter's NLPs evaluate their derivatives (``Solver.derivatives``: "compiled" or "virtual
+        machine"; several NLPs that differ: both, comma-separated)."""
+        solvers = getattr(self, "solvers", None) or {"": self.solver}
+        return ", ".join(sorted({solver.derivatives for solver in solvers.values()}))
+
     def apply_estimates(self, solver: Solver) -> None:
         """Set the NLP's estimate parameters to the engine's current estimates: the air (when its phases fly
         through air), the axial-force correction, and the thrust scale (:attr:`planned_thrust_scale`)."""

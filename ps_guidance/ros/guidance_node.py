@@ -301,10 +301,8 @@ def main(args: list[str] | None = None) -> int:
                                                                        self.params["derivatives"])
                 self.period = self.params["guidance_period_s"] or case.cycle_s
                 self.budget = self.params["solve_budget_s"] or case.wall_budget_s
-                adapter = self.engine.problem
-                solvers = getattr(adapter, "solvers", None) or {"": adapter.solver}
                 self.get_logger().info(f"pre-flight solve for case {case.name} (derivatives: "
-                                       f"{', '.join(sorted({s.derivatives for s in solvers.values()}))}) ...")
+                                       f"{self.engine.problem.derivatives}) ...")
                 snapshot = self.engine.initialize(nominal)      # raises: no plan, nothing to fly
                 self.get_logger().info(f"pre-flight plan: {snapshot.solver_status}, {snapshot.iterations} it, "
                                        f"{snapshot.solve_time:.2f} s, objective {snapshot.objective:.6f}")
