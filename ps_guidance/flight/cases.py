@@ -113,11 +113,21 @@ OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
 """The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;
 the dispersed flights add a fixed q calibration bias of up to ±1 %). Rea's vehicle has none (Cases I-IV)."""
 
-OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True)
+OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True, q_slack_lift=True)
 """Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
 Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`. Its
 derivatives run as compiled C (cached; the first build on a machine compiles for ~2 min): in 20 timed dispersed
-flights the misses fell from 77 to 14 and the emulated median re-plan CPU from 55–72 to 30–41 ms (session 18)."""
+flights the misses fell from 77 to 14 and the emulated median re-plan CPU from 55–72 to 30–41 ms (session 18).
+Its re-solves start with the q slack lifted to the starting point's excess (``q_slack_lift``, session 19)."""
+
+OURS_COAST_ENGINE = replace(OURS_ENGINE, wind_factor_forgetting=0.9, wind_factor_trend=True)
+"""The engine of the burn–coast–burn flights: :data:`OURS_ENGINE` with the wind factor a line fitted over the
+air-data readings with forgetting 0.9 (``EngineConfig.wind_factor_trend``) instead of a mean of the last 2–3.
+Why (session 19): the hard q-bucket re-solves followed rises of the factor, half of them from the airspeed noise
+alone. Untimed over 40–100 s of six dispersed seeds, with the slack lift, the re-solves above 26 iterations fell
+from 85 to 48 and the relaxed ones from 51 to 24; max q 14.99 kPa in that window (15.01 before). A slower mean
+(0.8) did as well on the iterations but lagged the jets: seed 12's q 15.16 kPa untimed, 15.17 timed, above
+1.01 × 15 kPa; the line 15.12 kPa (the mean of 2–3 readings 15.14)."""
 
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",
@@ -136,11 +146,11 @@ CASES: dict[str, FlightCase] = {
                           cycle_s=1.0, wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
     "ours-III-coast": FlightCase("ours-III-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
                                  "Kepler coast to the apogee, simplified/simplified", truth_aero="simplified",
-                                 guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
+                                 guidance=OURS_COAST_GUIDANCE, engine=OURS_COAST_ENGINE, cycle_s=1.0,
                                  wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
     "ours-IV-coast": FlightCase("ours-IV-coast", "ours, burn-coast-burn guidance: converged re-solves every 1 s, "
                                 "Kepler coast to the apogee, simplified/tabular", truth_aero="tabular",
-                                guidance=OURS_COAST_GUIDANCE, engine=OURS_ENGINE, cycle_s=1.0,
+                                guidance=OURS_COAST_GUIDANCE, engine=OURS_COAST_ENGINE, cycle_s=1.0,
                                 wall_budget_s=OURS_LATENCY_S, air_data=OURS_AIR_DATA),
 }
 DISPERSED = ("ours-III-dispersed", "ours-IV-dispersed", "ours-III-coast-dispersed", "ours-IV-coast-dispersed")
@@ -202,6 +212,6 @@ def with_compiled_derivatives(case: FlightCase) -> FlightCase:
     return with_derivatives(case, "compiled")
 
 
-__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_AIR_DATA", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
+__all__ = ["CASES", "DISPERSED", "FlightCase", "OURS_AIR_DATA", "OURS_COAST_ENGINE", "OURS_COAST_GUIDANCE", "OURS_ENGINE",
            "OURS_GUIDANCE", "DERIVATIVES", "case_named", "draw_dispersions", "with_compiled_derivatives",
            "with_derivatives"]

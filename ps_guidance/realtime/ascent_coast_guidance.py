@@ -50,7 +50,7 @@ from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, tra
 
 from .ascent_guidance import (AIR_DENSITY, AXIAL_CORRECTION, NEAR_Q_FACTOR, QUATERNION, SLACK, STATES, THRUST_SCALE,
                               AscentFlightAdapter, add_air_parameters, add_flight_phase, add_orbit_insertion,
-                              recovery_options)
+                              lift_q_slacks, recovery_options)
 from .engine import engine_switches
 from .horizon import shifted_guess
 from .plan import PiecewiseLglInterpolant
@@ -154,6 +154,9 @@ class AscentCoastGuidanceConfig:
     compiled_derivatives : the three NLPs' ∇²L, ∂g/∂x and ∇f run as compiled C (``SolverOptions``; cached on
         disk, the first build compiles for ~2 min). Same iterates, ~2x less CPU per IPOPT iteration in the boost
         re-solves (session 18). Off in this dataclass; :data:`flight.cases.OURS_COAST_GUIDANCE` turns it on.
+    q_slack_lift : the re-solves start with the q slack at the least value that meets the relaxed q row at the
+        starting point (:func:`~.ascent_guidance.lift_q_slacks`; same optimum, fewer iterations in the q bucket,
+        session 19). Off in this dataclass; :data:`flight.cases.OURS_COAST_GUIDANCE` turns it on.
     """
 
     near_duration: float = 20.0
@@ -196,6 +199,7 @@ class AscentCoastGuidanceConfig:
     plan_thrust_scale: bool = True
     thrust_scale_rate_per_s: float | None = 0.001
     compiled_derivatives: bool = False
+    q_slack_lift: bool = False
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -381,6 +385,9 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
                                      solver_options, warm_options if mode == "boost" else converged,
                                      recovery_options(config) if mode == "boost" else None)
                         for mode in MODES}
+        if config.q_slack_lift:
+            for solver in self.solvers.values():
+                lift_q_slacks(solver)
         self.mode = "boost"
         self._preflight = preflight
         self._last_coast_solve: float | None = None

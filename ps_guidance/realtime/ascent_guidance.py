@@ -47,6 +47,7 @@ from .types import MeasuredState
 STATES = ("rx", "ry", "rz", "vx", "vy", "vz", "m")
 COMMAND_CONTROLS = ("T", "qx", "qy", "qz", "qw")
 SLACK = "q_slack"
+RELAXED_Q_ROW = "max dynamic pressure (relaxed by the slack)"
 AIR_DENSITY = "air_density_scale"
 """Runtime parameter of the guidance NLPs: the air flown in, as a multiple of the planned density (the engine's
 air-data estimate; 1 when the vehicle has no air data)."""
@@ -115,6 +116,9 @@ class AscentGuidanceConfig:
         None: Rea's short-coast seed.
     compiled_derivatives : the NLP's ∇²L, ∂g/∂x and ∇f run as compiled C (``SolverOptions``; cached on disk, the
         first build compiles). Same iterates, less CPU per IPOPT iteration (session 18). Off by default.
+    q_slack_lift : every re-solve starts with the q slack at the least value that meets the relaxed q row
+        at the starting point (:func:`lift_q_slacks`). The optimum does not change, only where IPOPT starts.
+        Off by default.
     """
 
     near_duration: float | None = 20.0
@@ -136,7 +140,21 @@ class AscentGuidanceConfig:
     recovery_mu_init: float | None = None
     recovery_push: float = 1e-6
     compiled_derivatives: bool = False
+    q_slack_lift: bool = False
 
+
+
+def lift_q_slacks(solver: Solver) -> None:
+    """Every solve of ``solver`` starts with the q slack of each relaxed phase at the least value that meets the
+    relaxed q row (:data:`RELAXED_Q_ROW`) at the starting point (``Solver.add_slack_lift``).
+
+    Why (session 19): the hard q-bucket re-solves follow a rise of the wind factor. The plan rode the limit, so
+    the pinned first node and its neighbours now exceed it, and the warm start carries a slack of zero. Replayed
+    from the same starts, untimed, over 40-100 s of two dispersed timed flights (162 re-solves), the lift cut
+    the mean iterations from 19.4 to 16.2 and the 90th percentile from 39 to 30. The objectives agreed to 1e-6."""
+    for name, layout in solver.transcribed.layouts.items():
+        if RELAXED_Q_ROW in layout.path_names and SLACK in layout.control_names:
+            solver.add_slack_lift(name, RELAXED_Q_ROW, SLACK)
 
 def recovery_options(config) -> WarmStartOptions | None:
     """The warm instance of the re-solve after a failed one (``recovery_mu_init``; None: no such instance):
@@ -236,7 +254,7 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                                   units="N", scale=max_thrust_acceleration * m0)
     lagrange_terms = []
     if relax:
-        phase.add_path_constraint("max dynamic pressure (relaxed by the slack)",
+        phase.add_path_constraint(RELAXED_Q_ROW,
                                   lambda t, x, u, p: _q_limited(x, u, p) - u.q_slack,
                                   upper=q_max, units="Pa")
         lagrange_terms.append(lambda t, x, u, p: -q_relaxation_weight * u.q_slack / q_max)
@@ -583,6 +601,8 @@ class AscentGuidanceProblem(AscentFlightAdapter):
         if config.compiled_derivatives:
             solver_options = replace(solver_options or SolverOptions(), compiled_derivatives=True)
         self.solver = Solver(transcribed, solver_options, warm_options, recovery_options(config))
+        if config.q_slack_lift:
+            lift_q_slacks(self.solver)
         self._preflight = preflight
 
     def initial_guess(self):
@@ -645,6 +665,6 @@ class AscentGuidanceProblem(AscentFlightAdapter):
 
 
 __all__ = ["AscentFlightAdapter", "AscentGuidanceConfig", "AscentGuidanceProblem", "REA_GUIDANCE", "AIR_DENSITY",
-           "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "THRUST_SCALE", "add_air_parameters",
-           "add_flight_phase", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
+           "AXIAL_BASIS", "AXIAL_CORRECTION", "NEAR_Q_FACTOR", "RELAXED_Q_ROW", "THRUST_SCALE", "add_air_parameters",
+           "add_flight_phase", "lift_q_slacks", "add_orbit_insertion", "build_ascent_guidance_problem", "guidance_mesh",
            "long_coast_seed"]

@@ -106,6 +106,14 @@ class EngineConfig:
         on q, from the measured states' air-data readings (:class:`AirDensityEstimator`; states without
         readings keep the density estimate and reset the wind factor) and fly them in the NLP (runtime
         parameters) and the predictions.
+    wind_factor_forgetting : the wind factor's averaging (``AirDensityEstimator.wind_forgetting``: the weight
+        the past keeps per reading; 0.5 = the last 2-3 readings). Why it matters: the NLP plans the near phase at
+        the limit with the factor it is given, so a rise of the factor between cycles puts the pinned first
+        node above the limit and makes the re-solve hard (session 19: 12 against 24 iterations on average for a
+        fall against a rise). At 0.5 the factor jumps by ±0.5 % per reading from the airspeed noise alone.
+    wind_factor_trend : the wind factor is a line fitted over the readings (``AirDensityEstimator.wind_trend``):
+        no lag while the factor ramps (climbing into a jet), where a slower mean lets the truth's q over the
+        limit (session 19: forgetting 0.8 as a mean put one of 20 timed seeds at 15.17 kPa).
     estimate_axial_force : estimate the guidance model's axial force coefficient error δC_A(M), jointly with
         the thrust scale, from pairs of measured states in the air (:class:`AxialForceEstimator`), and fly it in
         the NLP (runtime parameters) and the predictions; only for adapters whose NLP carries the correction
@@ -163,6 +171,8 @@ class EngineConfig:
     post_solve_reserve_fraction: float = 0.0
     estimate_thrust_scale: bool = False
     estimate_air_density: bool = False
+    wind_factor_forgetting: float = 0.5
+    wind_factor_trend: bool = False
     estimate_axial_force: bool = False
     axial_prior: tuple | None = None
     deadline_clock: str = "wall"
@@ -209,7 +219,8 @@ class GuidanceEngine:
         self.terminal = False
         self._cpu_started = time.process_time()
         self.thrust_estimator = ThrustScaleEstimator()
-        self.air_estimator = AirDensityEstimator()
+        self.air_estimator = AirDensityEstimator(wind_forgetting=config.wind_factor_forgetting,
+                                                 wind_trend=config.wind_factor_trend)
         basis = getattr(problem, "axial_basis", None)
         self.axial_estimator = None
         if config.estimate_axial_force and problem.axial_correction and basis is not None:
@@ -623,7 +634,7 @@ class GuidanceEngine:
             return
         q, airspeed = (state.extra.get(name, math.nan) for name in AIR_DATA_READINGS)
         estimator = self.air_estimator
-        estimator.update(q, airspeed, *planned)
+        estimator.update(q, airspeed, *planned, time=state.time)
         if (estimator.scale, estimator.q_factor) != (self.problem.air_density_scale, self.problem.air_q_factor):
             self.problem.set_air(estimator.scale, estimator.q_factor)
 

@@ -44,6 +44,37 @@ class ForgettingMean:
 
 
 @dataclass
+class ForgettingLine:
+    """A straight line fitted by least squares with exponential forgetting (sample i of k weighs
+    ``forgetting`` ** (k − i)); :meth:`add` returns the line's value at the new sample's time.
+
+    Why a line and not a mean: a mean lags a ramp by forgetting / (1 − forgetting) samples (0.8: 4). The wind's
+    effect on q ramps while the vehicle climbs into a jet, and a lagging estimate lets the truth's q run over the
+    plan's limit. The line has no lag on a ramp, and at 0.9 its noise is that of the 0.8 mean (the steps between
+    readings: 0.0020 against 0.0021 per 1 % reading noise; tests/realtime/test_air_estimation.py)."""
+
+    forgetting: float
+    _sums: tuple = (0.0, 0.0, 0.0, 0.0, 0.0)     # Σw, Σw τ, Σw τ², Σw y, Σw τ y; τ = t − first sample's t
+    _origin: float | None = None
+
+    def add(self, time: float, value: float) -> float:
+        if self._origin is None:
+            self._origin = float(time)
+        tau, f = float(time) - self._origin, self.forgetting
+        s0, s1, s2, y0, y1 = (f * x for x in self._sums)
+        s0, s1, s2, y0, y1 = s0 + 1.0, s1 + tau, s2 + tau * tau, y0 + value, y1 + tau * value
+        self._sums = (s0, s1, s2, y0, y1)
+        determinant = s0 * s2 - s1 * s1
+        if determinant <= 1e-9 * s0 * max(s2, 1.0):      # one sample (or all at one time): the mean
+            return y0 / s0
+        slope = (s0 * y1 - s1 * y0) / determinant
+        return (y0 - slope * s1) / s0 + slope * tau
+
+    def reset(self) -> None:
+        self._sums, self._origin = (0.0, 0.0, 0.0, 0.0, 0.0), None
+
+
+@dataclass
 class ThrustScaleEstimator:
     """Delivered / model thrust, from pairs of measured states (see the module docstring).
 
@@ -97,12 +128,15 @@ class AirDensityEstimator:
 
     forgetting : weight kept by the past per density sample (0.95 at one reading per second: ~20 s).
     wind_forgetting : the same for the wind factor (0.5: the last 2–3 readings).
+    wind_trend : the wind factor is a line fitted over the readings' times (:class:`ForgettingLine`, no lag on a
+        ramp) instead of a mean.
     min_q_pa : readings below this q are not used (their relative error grows as q falls).
     bounds, wind_bounds : plausibility ranges (a bad reading must not move the planner's air far).
     """
 
     forgetting: float = 0.95
     wind_forgetting: float = 0.5
+    wind_trend: bool = False
     min_q_pa: float = 1000.0
     bounds: tuple[float, float] = (0.7, 1.3)
     wind_bounds: tuple[float, float] = (0.6, 1.6)
@@ -111,13 +145,22 @@ class AirDensityEstimator:
     samples: int = 0
 
     def __post_init__(self):
-        self._density, self._wind = ForgettingMean(self.forgetting), ForgettingMean(self.wind_forgetting)
+        for name in ("forgetting", "wind_forgetting"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:        # NaN fails too
+                raise ValueError(f"AirDensityEstimator.{name} must be within [0, 1] (the weight the past keeps per "
+                                 f"reading), not {value!r}")
+        self._density = ForgettingMean(self.forgetting)
+        self._wind = ForgettingLine(self.wind_forgetting) if self.wind_trend else ForgettingMean(self.wind_forgetting)
+        self._readings = 0                               # the line's time when the caller gives none
 
     def update(self, dynamic_pressure: float, airspeed: float, model_density: float,
-               model_airspeed: float | None = None) -> float:
+               model_airspeed: float | None = None, time: float | None = None) -> float:
         """One reading against ``model_density`` (the planner's air at the measured altitude, before this
-        estimate) and ``model_airspeed`` (the planner's wind-free |V − Ω×R|; None: no wind factor); returns the
-        new density scale (unchanged when the reading is unusable; the wind factor then returns to 1)."""
+        estimate) and ``model_airspeed`` (the planner's wind-free |V − Ω×R|; None: no wind factor), taken at
+        mission ``time`` (the wind line's abscissa; None: the reading's count); returns the new density scale
+        (unchanged when the reading is unusable; the wind factor then returns to 1)."""
+        self._readings += 1
         usable = (math.isfinite(dynamic_pressure) and math.isfinite(airspeed) and math.isfinite(model_density)
                   and dynamic_pressure >= self.min_q_pa and airspeed > 0.0 and model_density > 0.0)
         sample = 2.0 * dynamic_pressure / (airspeed * airspeed * model_density) if usable else math.nan
@@ -128,7 +171,10 @@ class AirDensityEstimator:
         self.samples += 1
         self.scale = float(np.clip(self._density.add(sample), *self.bounds))
         if model_airspeed is not None and math.isfinite(model_airspeed) and model_airspeed > 0.0:
-            self.q_factor = float(np.clip(self._wind.add((airspeed / model_airspeed) ** 2), *self.wind_bounds))
+            sample = (airspeed / model_airspeed) ** 2
+            value = (self._wind.add(self._readings if time is None else time, sample) if self.wind_trend
+                     else self._wind.add(sample))
+            self.q_factor = float(np.clip(value, *self.wind_bounds))
         return self.scale
 
 

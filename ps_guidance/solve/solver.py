@@ -251,7 +251,43 @@ class Solver:
         self._jac_g = shared["jac_g"]
         self._g_function = self._cold.get_function("nlp_g")
         self.nlpsol_build_time_s = time.perf_counter() - started
+        self._slack_lifts: list[tuple[np.ndarray, np.ndarray, float, float, float]] = []
         self.reset_bounds()
+
+    def add_slack_lift(self, phase: str, path: str, slack: str) -> None:
+        """Before every solve, set the control ``slack`` of ``phase`` at each node to the least value (≥ its lower
+        bound) that satisfies the path constraint ``path`` at the starting point, which must read
+        h(x, u, p) − slack ≤ upper (an exact-penalty relaxation).
+
+        Why: a warm start carries the previous solution's slack. When the fixed first node or a changed parameter
+        puts h above its limit, the starting point violates those rows by the whole excess, and IPOPT has to find
+        the slack itself. With the slack lifted those rows start feasible, and the rest of the start is unchanged.
+        Replayed from the same starts on 162 q-bucket re-solves of two timed dispersed flights (session 19,
+        docs/realtime.md), the mean iterations went from 19.4 to 16.2 and the 90th percentile from 39 to 30."""
+        layout = self.transcribed.layouts.get(phase)
+        if layout is None:
+            raise ValueError(f"slack lift: no phase {phase!r} (phases: {', '.join(self.transcribed.layouts)})")
+        if path not in layout.path_names or slack not in layout.control_names:
+            raise ValueError(f"slack lift: phase {phase!r} has no path constraint {path!r} or no control {slack!r} "
+                             f"(path constraints: {', '.join(layout.path_names) or 'none'}; controls: "
+                             f"{', '.join(layout.control_names)})")
+        j, k = layout.path_names.index(path), layout.control_names.index(slack)
+        self._slack_lifts.append((layout.path_rows[:, j].copy(), layout.control_index[:, k].copy(),
+                                  float(layout.path_scale[j]), float(layout.control_scale[k]),
+                                  float(layout.control_shift[k])))
+
+    def _lift_slacks(self, x0: np.ndarray) -> np.ndarray:
+        """``x0`` with the registered slacks (:meth:`add_slack_lift`) at their least feasible values."""
+        x0 = np.array(x0, dtype=float)
+        g = np.asarray(self._g_function(x0, self.parameter_values)).ravel()
+        for rows, columns, path_scale, slack_scale, slack_shift in self._slack_lifts:
+            # row = (h − s) / path_scale; s = shift + scale w: the excess e (row units) needs s + e path_scale
+            excess = g[rows] - self.ubg[rows]
+            slack = slack_shift + slack_scale * x0[columns] + excess * path_scale
+            w = (slack - slack_shift) / slack_scale
+            w = np.where(np.isfinite(w), w, x0[columns])     # a row IPOPT cannot evaluate either: left alone
+            x0[columns] = np.clip(w, self.lbx[columns], self.ubx[columns])
+        return x0
 
     def _compiled(self, functions: dict) -> dict:
         """``functions`` compiled (``solve/compiled.py``); without a C compiler, or if a compile fails, the same
@@ -383,6 +419,8 @@ class Solver:
             if isinstance(guess, Solution):
                 guess = guess.resample(tp.mesh)
             x0, lam_x0, lam_g0 = pack_guess(tp, guess, bounds=(self.lbx, self.ubx))
+        if self._slack_lifts:
+            x0 = self._lift_slacks(x0)
         use_warm = (lam_g0 is not None) if warm is None else bool(warm and lam_g0 is not None)
         arguments = dict(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg, p=self.parameter_values)
         if use_warm:

@@ -116,6 +116,18 @@ def test_modes_phases_and_drag_loss():
         assert low <= adapter.drag_loss(np.concatenate([r, v, [17e3]])) <= high
 
 
+def test_the_q_slack_lift_is_registered_on_every_relaxed_phase_and_only_when_asked():
+    """``q_slack_lift`` (session 19): the boost NLP's two atmospheric phases have the relaxed q row and lift their
+    slack; burn 2 (coast and insertion NLPs) has no q row. The shipped coast guidance turns it on."""
+    from ps_guidance.flight.cases import OURS_COAST_GUIDANCE
+    assert OURS_COAST_GUIDANCE.q_slack_lift
+    on = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig(q_slack_lift=True))
+    off = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig())
+    assert {mode: len(solver._slack_lifts) for mode, solver in on.solvers.items()} == {
+        "boost": 2, "coast": 0, "insertion": 0}
+    assert not any(solver._slack_lifts for solver in off.solvers.values())
+
+
 def test_drag_loss_against_an_independent_integration():
     """``drag_loss`` (Heun, 4 s steps, plain floats) against DOP853 of the same model: drag opposite to the
     air-relative velocity, C_A 0.6, A 61 m^2, stopped where the arc climbs through 250 km. Below the

@@ -88,6 +88,75 @@ def test_the_wind_factor_follows_the_airspeed_and_resets_without_readings():
     assert estimator.q_factor == 1.0 and estimator.scale == pytest.approx(1.0)
 
 
+def test_a_slower_wind_factor_trades_noise_for_lag():
+    """The burn–coast–burn engine averages the wind factor over ~5 readings (forgetting 0.8) instead of 2–3 (0.5):
+    with 0.5 % airspeed noise the factor's reading-to-reading steps shrink to about a third (the steps that make
+    q-bucket re-solves hard, session 19), and a 10 % step in the true factor is still 89 % tracked after 10
+    readings."""
+    model_rho, model_speed, rng = 0.4, 300.0, np.random.default_rng(3)
+    noise = 1.0 + 0.005 * rng.normal(size=400)
+
+    def factors(forgetting, airspeeds):
+        estimator = AirDensityEstimator(wind_forgetting=forgetting)
+        out = []
+        for airspeed in airspeeds:
+            estimator.update(0.5 * model_rho * airspeed ** 2, airspeed, model_rho, model_speed)
+            out.append(estimator.q_factor)
+        return np.array(out)
+
+    fast, slow = factors(0.5, model_speed * noise), factors(0.8, model_speed * noise)
+    # white noise through the forgetting mean y_k = f y_(k-1) + (1 - f) x_k, once settled: the steps
+    # y_k - y_(k-1) = (1 - f)(x_k - y_(k-1)) have std ∝ (1 - f) sqrt(2 / (1 + f)); 0.8 against 0.5: 0.365
+    ratio = np.std(np.diff(slow[50:])) / np.std(np.diff(fast[50:]))
+    assert ratio == pytest.approx(0.2 * math.sqrt(2 / 1.8) / (0.5 * math.sqrt(2 / 1.5)), rel=0.1)
+    step = factors(0.8, [model_speed] * 20 + [model_speed * math.sqrt(1.1)] * 10)
+    assert step[-1] - 1.0 == pytest.approx(0.1 * (1.0 - 0.8 ** 10) / (1.0 - 0.8 ** 30), rel=1e-9)
+    assert step[-1] - 1.0 > 0.089
+
+
+def test_the_wind_line_follows_a_ramp_without_lag_at_the_noise_of_a_slower_mean():
+    """``wind_trend``: the factor as a line fitted with forgetting 0.9 (:class:`ForgettingLine`). On a ramp of
+    0.5 %/s (a climb into a jet) a mean lags by f / (1 − f) readings (0.8: 4 s, 2 % of q); the line does not. Its
+    reading-to-reading steps under 0.5 % airspeed noise are those of the 0.8 mean (within 15 %)."""
+    model_rho, model_speed = 0.4, 300.0
+
+    def factors(airspeeds, **options):
+        estimator = AirDensityEstimator(**options)
+        out = []
+        for k, airspeed in enumerate(airspeeds):
+            estimator.update(0.5 * model_rho * airspeed ** 2, airspeed, model_rho, model_speed, time=10.0 + k)
+            out.append(estimator.q_factor)
+        return np.array(out)
+
+    ramp = model_speed * np.sqrt(1.0 + 0.005 * np.arange(40))          # the factor itself ramps linearly
+    truth = 1.0 + 0.005 * 39
+    assert factors(ramp, wind_forgetting=0.9, wind_trend=True)[-1] == pytest.approx(truth, abs=1e-9)
+    assert truth - factors(ramp, wind_forgetting=0.8)[-1] == pytest.approx(0.005 * 4, rel=0.02)
+    noisy = model_speed * (1.0 + 0.005 * np.random.default_rng(4).normal(size=400))
+    line = np.std(np.diff(factors(noisy, wind_forgetting=0.9, wind_trend=True)[50:]))
+    mean = np.std(np.diff(factors(noisy, wind_forgetting=0.8)[50:]))
+    assert line == pytest.approx(mean, rel=0.15)
+    # no reading: back to 1, and the line starts afresh
+    estimator = AirDensityEstimator(wind_forgetting=0.9, wind_trend=True)
+    estimator.update(0.5 * model_rho * 330.0 ** 2, 330.0, model_rho, model_speed, time=1.0)
+    estimator.update(math.nan, math.nan, model_rho, model_speed, time=2.0)
+    assert estimator.q_factor == 1.0
+    estimator.update(0.5 * model_rho * 300.0 ** 2, 300.0, model_rho, model_speed, time=3.0)
+    assert estimator.q_factor == pytest.approx(1.0, abs=1e-12)
+
+
+def test_the_engine_builds_its_air_estimator_with_the_configured_wind_forgetting():
+    from ps_guidance.realtime.engine import EngineConfig, GuidanceEngine
+    from ps_guidance.realtime.goddard_guidance import GoddardGuidanceProblem
+    adapter = GoddardGuidanceProblem()
+    assert GuidanceEngine(adapter, EngineConfig()).air_estimator.wind_forgetting == 0.5
+    assert GuidanceEngine(adapter, EngineConfig(wind_factor_forgetting=0.8)).air_estimator.wind_forgetting == 0.8
+    assert GuidanceEngine(adapter, EngineConfig(wind_factor_trend=True)).air_estimator.wind_trend
+    for bad in (-0.1, 1.5, math.nan):
+        with pytest.raises(ValueError, match="wind_forgetting"):
+            GuidanceEngine(adapter, EngineConfig(wind_factor_forgetting=bad))
+
+
 def test_a_missing_air_data_reading_does_not_reject_the_state():
     """NaN in an optional reading is 'no reading' (the estimator skips it); NaN in a state is still rejected."""
     assert OPTIONAL_READINGS == AIR_DATA_READINGS
