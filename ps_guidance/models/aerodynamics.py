@@ -21,8 +21,10 @@ is A_B = q A_ref C_B in body axes and A_I = R(q) A_B inertial (eqs. 6.78-6.79, 6
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -248,9 +250,7 @@ class MachBasis:
 
     @property
     def knots_xi(self) -> np.ndarray:
-        lo, hi = math.log(self.first + self.offset), math.log(self.last + self.offset)
-        count = int(round((hi - lo) / self.spacing)) + 1
-        return np.linspace(lo, hi, count)
+        return _basis_geometry(self).knots_xi.copy()
 
     @property
     def knots_mach(self) -> np.ndarray:
@@ -259,28 +259,25 @@ class MachBasis:
 
     @property
     def size(self) -> int:
-        return len(self.knots_xi)
+        return len(_basis_geometry(self).weights)
 
     def _xi_from_centre(self, mach, ops):
         """(ξ − ξ_c) / w² · Δ and the Gaussian width w, with ξ_c the middle knot and Δ the actual spacing. Mach is
         clamped to [0, last + 3 widths] first: beyond it the basis is flat to rounding, and the clamp keeps the
         exponentials away from overflow at orbital speeds."""
-        knots = self.knots_xi
-        delta = float(knots[1] - knots[0])
-        w = self.width * delta
-        hi = math.exp(float(knots[-1]) + 3.0 * w) - self.offset
-        xi = ops.log(ops.fmin(ops.fmax(mach, 0.0), hi) + self.offset)
-        return (xi - float(knots[len(knots) // 2])) * delta / (w * w), delta, w
+        geometry = _basis_geometry(self)
+        xi = ops.log(ops.fmin(ops.fmax(mach, 0.0), geometry.mach_clamp) + self.offset)
+        return (xi - geometry.centre_xi) * geometry.delta / (geometry.width * geometry.width), geometry.delta, \
+            geometry.width
 
     def _weights(self, delta: float, w: float) -> list[float]:
-        centre = len(self.knots_xi) // 2
-        return [math.exp(-0.5 * ((k - centre) * delta / w) ** 2) for k in range(self.size)]
+        return list(_basis_geometry(self).weights)
 
     def values(self, mach, ops=None) -> list:
         """[φ_0(M), …, φ_{K−1}(M)] (floats, numpy arrays or CasADi expressions)."""
         ops = ops or ops_for(mach)
         exponent, delta, w = self._xi_from_centre(mach, ops)
-        centre = len(self.knots_xi) // 2
+        centre = self.size // 2
         # g_k ∝ exp(−½ η_k²/w²) · exp(η η_k / w²) with η = ξ − ξ_c, η_k = (k − c) Δ (the common factor cancels)
         g = [weight * ops.exp((k - centre) * exponent) for k, weight in enumerate(self._weights(delta, w))]
         total = g[0]
@@ -300,6 +297,31 @@ class MachBasis:
             numerator = numerator * base + c * weight
             denominator = denominator * base + weight
         return numerator / denominator
+
+
+class _BasisGeometry(NamedTuple):
+    knots_xi: np.ndarray
+    delta: float
+    width: float
+    mach_clamp: float
+    centre_xi: float
+    weights: tuple
+
+
+@functools.lru_cache(maxsize=32)
+def _basis_geometry(basis: MachBasis) -> _BasisGeometry:
+    """The knots and the constants derived from them, once per basis: the guidance predictions evaluate the
+    basis some 10^4 times a flight, and rebuilding the knots each time was a third of their cost."""
+    lo, hi = math.log(basis.first + basis.offset), math.log(basis.last + basis.offset)
+    count = int(round((hi - lo) / basis.spacing)) + 1
+    knots = np.linspace(lo, hi, count)
+    knots.setflags(write=False)
+    delta = float(knots[1] - knots[0])
+    w = basis.width * delta
+    centre = count // 2
+    weights = tuple(math.exp(-0.5 * ((k - centre) * delta / w) ** 2) for k in range(count))
+    return _BasisGeometry(knots, delta, w, math.exp(float(knots[-1]) + 3.0 * w) - basis.offset,
+                          float(knots[centre]), weights)
 
 
 class AxialCorrectedAerodynamics:

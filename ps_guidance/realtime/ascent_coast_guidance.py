@@ -496,7 +496,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         def apogee_reached(t, x):
             return orbital_elements(*self._arc_start(x, loss), mu).apogee_radius - target
 
-        self.engine_off_time = engine.first_crossing(state, extended.command, apogee_reached, latest,
+        self.engine_off_time = engine.first_crossing(state, extended, apogee_reached, latest,
                                                      default=planned, switches=engine_switches(extended))
         return plan.with_engine_off(planned, self.engine_off_time)
 

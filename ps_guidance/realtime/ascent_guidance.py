@@ -364,13 +364,21 @@ def continuous_quaternion_array(q, previous=None) -> np.ndarray:
     quaternion or None): a row whose body +Z reverses the previous row's gets the 180° roll about body X
     (thrust axis kept), then signs with q·q_prev ≥ 0 (see :func:`continuous_quaternions`)."""
     q = np.array(q, dtype=float, copy=True)
-    previous_z = None if previous is None else rotate(previous, (0.0, 0.0, 1.0))
-    for k in range(q.shape[0]):
-        body_z = rotate(q[k], (0.0, 0.0, 1.0))
-        if previous_z is not None and body_z @ previous_z < 0.0:
-            q[k] = multiply(q[k], _ROLL_180)
-            body_z = -body_z
-        previous_z = body_z
+    if q.shape[0]:
+        # body +Z of every row at once; a flip only reverses a row's +Z, so the sequential rule needs the dots
+        # of consecutive unflipped axes and the running orientation (+1 / -1) of the previous row
+        body_z = rotate(q, (0.0, 0.0, 1.0))
+        dots = np.einsum("ij,ij->i", body_z[1:], body_z[:-1]).tolist()
+        first = None if previous is None else float(rotate(previous, (0.0, 0.0, 1.0)) @ body_z[0])
+        flipped, orientation = [], 1.0
+        for k, d in enumerate([first] + dots):
+            if d is not None and orientation * d < 0.0:
+                flipped.append(k)
+                orientation = -1.0
+            else:
+                orientation = 1.0
+        if flipped:
+            q[flipped] = multiply(q[flipped], _ROLL_180)
     if previous is None:
         return sign_continuous(q)
     return sign_continuous(np.vstack([previous, q]))[1:]

@@ -30,10 +30,16 @@ from ps_guidance.models.attitude import (euler_zyx_from_quaternion, multiply, no
 def sign_continuous(quaternions) -> np.ndarray:
     """The same attitudes with signs chosen so that consecutive quaternions have a non-negative dot product."""
     q = normalize(np.array(quaternions, dtype=float))
-    for i in range(1, q.shape[0]):
-        if np.dot(q[i], q[i - 1]) < 0.0:
-            q[i] = -q[i]
-    return q
+    if q.shape[0] < 2:
+        return q
+    # row i flips when its dot with row i-1 *as already signed* is negative: s_i = -1 iff s_{i-1} d_i < 0,
+    # with d_i the dot of the unsigned rows (one vector product instead of a numpy call per row)
+    dots = np.einsum("ij,ij->i", q[1:], q[:-1]).tolist()
+    signs, previous = [1.0], 1.0
+    for d in dots:
+        previous = -1.0 if previous * d < 0.0 else 1.0
+        signs.append(previous)
+    return q * np.array(signs)[:, None]
 
 
 def _strictly_increasing(times, values):

@@ -404,6 +404,18 @@ class GuidanceEngine:
             return command
         return plan.command(t)
 
+    def flown_controls(self, t: float) -> tuple[float, np.ndarray]:
+        """(thrust, attitude) of :meth:`command_at` at ``t``, without building the command (the predictions)."""
+        active = self._active
+        if active is None:
+            return 0.0, IDENTITY_QUATERNION
+        plan, previous = active
+        if previous is not None and t < plan.t_start:
+            if plan.cutoff_time is not None and t >= plan.cutoff_time:
+                return plan.thrust_and_attitude(t)
+            return previous.thrust_and_attitude(t)
+        return plan.thrust_and_attitude(t)
+
     # ---- internals --------------------------------------------------------------------------------
     def _near_feasible(self, stopped):
         """The least-violating of the iterates a timed-out re-solve stopped on, if it is within
@@ -513,12 +525,13 @@ class GuidanceEngine:
         finally:
             self._solve_lock.release()
 
-    def _rk4(self, x: np.ndarray, t: float, h: float, command_at) -> np.ndarray:
+    def _rk4(self, x: np.ndarray, t: float, h: float, controls_at) -> np.ndarray:
+        """One RK4 step of the guidance model under ``controls_at(t) -> (thrust, attitude)``."""
         adapter = self.problem
 
         def f(tt, xx):
-            command = command_at(tt)
-            return adapter.derivative(tt, xx, command.thrust, command.attitude)
+            thrust, attitude = controls_at(tt)
+            return adapter.derivative(tt, xx, thrust, attitude)
 
         k1 = f(t + LEFT_LIMIT_S, x)                    # one-sided end stages: a command jump may sit on an edge
         k2 = f(t + 0.5 * h, x + 0.5 * h * k1)
@@ -542,7 +555,7 @@ class GuidanceEngine:
         # the thrust's share only, and only below the gate: past it the aerodynamic share is not negligible
         flown = self._fly_flown_commands(
             x, t, state.time, estimator.step_s,
-            lambda ts, xs, command: (adapter.thrust_acceleration(xs, command.thrust, command.attitude),),
+            lambda ts, xs, thrust, attitude: (adapter.thrust_acceleration(xs, thrust, attitude),),
             stop=lambda ts, xs: adapter.dynamic_pressure(ts, xs) > estimator.q_gate_pa)
         if flown is None:
             return
@@ -552,7 +565,7 @@ class GuidanceEngine:
 
     def _fly_flown_commands(self, x: np.ndarray, t0: float, t1: float, step_s: float, integrand, stop=None):
         """The guidance model flown by RK4 from ``x`` at ``t0`` to ``t1`` under the commands flown
-        (:meth:`_interval_steps`), with the integrals ∫ integrand(t, x, command) dt (a tuple of arrays)
+        (:meth:`_interval_steps`), with the integrals ∫ integrand(t, x, thrust, attitude) dt (a tuple of arrays)
         accumulated with the same stage weights, so that they belong to the same predicted path. Returns
         (x(t1), integrals), or None as soon as ``stop(t, x)`` holds at the end of a step. The end stages are
         one-sided: a command jump sits on a step's edges."""
@@ -562,10 +575,10 @@ class GuidanceEngine:
             for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
                 xs = x if not slopes else x + dt * h * slopes[-1]
                 ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
-                command = self.command_at(ts)
-                slopes.append(adapter.derivative(ts, xs, command.thrust, command.attitude))
+                thrust, attitude = self.flown_controls(ts)
+                slopes.append(adapter.derivative(ts, xs, thrust, attitude))
                 w = weight * h / 6.0
-                values = integrand(ts, xs, command)
+                values = integrand(ts, xs, thrust, attitude)
                 integrals = ([w * v for v in values] if integrals is None
                              else [total + w * v for total, v in zip(integrals, values)])
             k1, k2, k3, k4 = slopes
@@ -604,9 +617,9 @@ class GuidanceEngine:
             return                       # the joint fit's thrust profile assumes the engine burns throughout
         basis = estimator.basis
 
-        def regressors(ts, xs, command):
-            body_x, qa_per_m, mach, c_a = adapter.axial_force_model(xs, command.attitude)
-            return (adapter.thrust_acceleration(xs, command.thrust, command.attitude),
+        def regressors(ts, xs, thrust, attitude):
+            body_x, qa_per_m, mach, c_a = adapter.axial_force_model(xs, attitude)
+            return (adapter.thrust_acceleration(xs, thrust, attitude),
                     -qa_per_m * np.outer(body_x, basis.values(mach)), -qa_per_m * c_a * body_x)
 
         x, (thrust_dv, axial_dv, model_axial_dv) = self._fly_flown_commands(x_start, last.time, state.time,
@@ -649,7 +662,7 @@ class GuidanceEngine:
         switches = self.flown_switches()
         while t < t_target - 1e-12:
             step = _step_to_switch(t, min(h, t_target - t), switches)
-            x = self._rk4(x, t, step, self.command_at)
+            x = self._rk4(x, t, step, self.flown_controls)
             t += step
         return self.problem.measurement_from_vector(state, t_target, x)
 
@@ -659,7 +672,7 @@ class GuidanceEngine:
         adapter = self.problem
         final = adapter.final_time(plan.solution)
         horizon = final + max(2.0 * self.config.terminal_time_s, 5.0)
-        crossing = self.first_crossing(state, plan.with_cutoff(None).command, adapter.cutoff_function, horizon,
+        crossing = self.first_crossing(state, plan.with_cutoff(None), adapter.cutoff_function, horizon,
                                        default=final, switches=engine_switches(plan))
         early = self.config.early_crossing_s
         if early is not None and crossing < final - early and final > state.time:
@@ -669,11 +682,18 @@ class GuidanceEngine:
     def first_crossing(self, state: MeasuredState, command_at, condition, horizon: float, *,
                        default: float, switches=()) -> float:
         """First time ``condition(t, x)`` is >= 0 along the guidance model flown from the measured ``state``
-        with ``command_at`` (RK4 steps of ``prediction_step_s``, bisection on the step that crosses);
+        with ``command_at`` (a callable t -> :class:`Command`, or an :class:`ActivePlan`, whose commands are
+        then integrated without being built) (RK4 steps of ``prediction_step_s``, bisection on the step that crosses);
         ``state.time`` if it already holds; the time of its largest value up to ``horizon`` if it never
         does (``default`` if it never increases). Used by the terminal cutoff and by adapters' holds (the
         coast guidance's apogee cut-off). Steps end on ``switches`` (engine off/on times of ``command_at``:
         RK4 across a thrust jump mis-weights it)."""
+        if hasattr(command_at, "thrust_and_attitude"):
+            controls_at = command_at.thrust_and_attitude
+        else:
+            def controls_at(tt):
+                command = command_at(tt)
+                return command.thrust, command.attitude
         x, t = self.problem.state_vector(state), state.time
         if condition(t, x) >= 0.0:
             return t
@@ -682,13 +702,13 @@ class GuidanceEngine:
         best_t, best_value = default, -math.inf
         while t < horizon:
             step = _step_to_switch(t, min(h, horizon - t), switches)
-            x_next = self._rk4(x, t, step, command_at)
+            x_next = self._rk4(x, t, step, controls_at)
             value = condition(t + step, x_next)
             if value >= 0.0:
                 lo, hi = 0.0, step
                 for _ in range(30):
                     mid = 0.5 * (lo + hi)
-                    if condition(t + mid, self._rk4(x, t, mid, command_at)) >= 0.0:
+                    if condition(t + mid, self._rk4(x, t, mid, controls_at)) >= 0.0:
                         hi = mid
                     else:
                         lo = mid

@@ -23,6 +23,7 @@ Commands between nodes:
 """
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -54,6 +55,7 @@ class PiecewiseLglInterpolant:
                 bary.append(basis.barycentric)
                 values.append(np.asarray(phase.controls[name][seg.start:seg.stop], dtype=float))
         self._starts, self._ends = np.array(starts), np.array(ends)
+        self._starts_list = [float(v) for v in starts]
         self._nodes, self._bary, self._values = nodes, bary, values
         self._gap_value = float(gap_value)
         self._span_start = float(self._starts[0]) if start is None else min(float(start), float(self._starts[0]))
@@ -64,6 +66,8 @@ class PiecewiseLglInterpolant:
         return np.unique(np.concatenate([self._starts, self._ends, [self._span_start]]))
 
     def __call__(self, t):
+        if isinstance(t, float):
+            return np.array([self._at(t)])
         t = np.atleast_1d(np.asarray(t, dtype=float))
         t = np.clip(t, self._span_start, self._ends[-1])
         which = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self._starts) - 1)
@@ -75,6 +79,23 @@ class PiecewiseLglInterpolant:
             tau = 2.0 * (t[mask] - self._starts[k]) / span - 1.0 if span > 0 else np.zeros(int(mask.sum()))
             out[mask] = barycentric_matrix(self._nodes[k], tau, self._bary[k]) @ self._values[k]
         return out
+
+    def _at(self, t: float) -> float:
+        """The value at one time: what ``__call__`` computes, without its masks (the engine's predictions
+        evaluate one time at a time, some 10^4 times a flight)."""
+        t = min(max(t, self._span_start), float(self._ends[-1]))
+        k = min(max(bisect.bisect_right(self._starts_list, t) - 1, 0), len(self._starts_list) - 1)
+        if t > self._ends[k] + 1e-9 or t < self._starts[0] - 1e-9:
+            return self._gap_value
+        span = self._ends[k] - self._starts[k]
+        tau = 2.0 * (t - self._starts[k]) / span - 1.0 if span > 0 else 0.0
+        # barycentric_matrix's arithmetic for one point, in the same (1, n) shapes (the same rounding)
+        difference = tau - self._nodes[k]
+        exact = np.flatnonzero(difference == 0.0)
+        if exact.size:
+            return float(self._values[k][exact[0]])
+        terms = (self._bary[k] / difference)[None, :]
+        return float(((terms / terms.sum(axis=1, keepdims=True)) @ self._values[k])[0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,7 +178,11 @@ class ActivePlan:
         def thrust_many(x):
             return np.clip(raw(np.clip(np.asarray(x, dtype=float), t0, t1)), 0.0, max_thrust)
 
+        one = getattr(raw, "_at", None)      # the LGL interpolant's scalar path (the predictions' ~10^4 calls)
+
         def thrust(x: float) -> float:
+            if one is not None:
+                return min(max(one(min(max(float(x), t0), t1)), 0.0), max_thrust)
             return float(np.atleast_1d(thrust_many(x))[0])
 
         attitude = (QuaternionSpline if attitude_mode == "quaternion" else EulerSpline)(t, node_quaternions)
@@ -210,29 +235,42 @@ class ActivePlan:
                 return coast
         return None
 
-    def command(self, t: float) -> Command:
-        snap = self.snapshot
-        base = dict(time=float(t), plan_id=snap.plan_id, plan_age=float(t - self.t_start),
-                    state_sequence=snap.state_sequence)
+    def _evaluate(self, t: float) -> tuple[str, float, np.ndarray]:
+        """("cutoff" | "coast" | "burn", thrust, attitude) at ``t``: the one place the plan's commands are
+        decided (cut-off, then a coast's hold or slew, then a held burn, the plan's own, the throttle)."""
         if self.cutoff_time is not None and t >= self.cutoff_time:
-            q = self.attitude(self.cutoff_time)
-            return Command(status=CommandStatus.CUTOFF, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
-                           reason=f"cutoff at t = {self.cutoff_time:.3f} s", controls={"T": 0.0}, **base)
+            return "cutoff", 0.0, self.attitude(self.cutoff_time)
         coast = self.coast_at(t)
         if coast is not None:
             if coast.end >= self.t_end - 1e-9:
-                q = coast.attitude_start                       # the plan ends coasting: hold
-            else:
-                q = smooth_slew(coast.attitude_start, coast.attitude_end, t, coast.start, coast.end)
-            return Command(status=CommandStatus.COAST, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
-                           reason="zero-thrust arc: slewing to the next ignition attitude", controls={"T": 0.0},
-                           **base)
+                return "coast", 0.0, coast.attitude_start                 # the plan ends coasting: hold
+            return "coast", 0.0, smooth_slew(coast.attitude_start, coast.attitude_end, t, coast.start, coast.end)
         if self.burn_hold is not None and self.burn_hold[0] <= t < self.burn_hold[1]:
             q, thrust = self.burn_hold[3], self.burn_hold[2]     # the burn extended past its planned end
         else:
             q, thrust = self.attitude(t), self.thrust(t)
         if self.throttle is not None and t >= self.throttle[1]:
             thrust *= self.throttle[0]
+        return "burn", thrust, q
+
+    def thrust_and_attitude(self, t: float) -> tuple[float, np.ndarray]:
+        """(thrust, attitude) of :meth:`command` at ``t``, without building the command: what the engine's
+        predictions integrate (their RK4 stages evaluate the flown commands some 10^4 times a flight)."""
+        _, thrust, q = self._evaluate(t)
+        return thrust, q
+
+    def command(self, t: float) -> Command:
+        snap = self.snapshot
+        base = dict(time=float(t), plan_id=snap.plan_id, plan_age=float(t - self.t_start),
+                    state_sequence=snap.state_sequence)
+        kind, thrust, q = self._evaluate(t)
+        if kind == "cutoff":
+            return Command(status=CommandStatus.CUTOFF, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
+                           reason=f"cutoff at t = {self.cutoff_time:.3f} s", controls={"T": 0.0}, **base)
+        if kind == "coast":
+            return Command(status=CommandStatus.COAST, thrust=0.0, thrust_direction=self.direction(q), attitude=q,
+                           reason="zero-thrust arc: slewing to the next ignition attitude", controls={"T": 0.0},
+                           **base)
         reason = self.reason
         if t > self.t_end:
             reason = (reason + "; " if reason else "") + "past the end of the plan: holding its last command"
