@@ -129,7 +129,7 @@ class _LimitCallback(ca.Callback):
         self.stop_reason: SolveStatus | None = None
         self.last_violation = math.nan
         self.keep_least_violating = False
-        self.least_violating: tuple | None = None    # (violation, x, g, lam_x, lam_g) of the best iterate so far
+        self.least_violating: tuple | None = None    # (violation, x, g, lam_x, lam_g) of the best iterate so far (DM)
         self.stop_before_overrun = False
         self.last_tick = 0.0
         self.clock = time.perf_counter
@@ -189,7 +189,9 @@ class _LimitCallback(ca.Callback):
         if self.keep_least_violating:
             violation = self._violation(arg)
             if self.least_violating is None or violation < self.least_violating[0]:
-                self.least_violating = (violation, *(np.array(arg[i], dtype=float).ravel() for i in (0, 2, 3, 4)))
+                # the DMs CasADi passes are fresh objects per call (not reused buffers): kept as they are and
+                # converted once, if the solve stops at its limit, instead of four copies per improving iterate
+                self.least_violating = (violation, arg[0], arg[2], arg[3], arg[4])
         if self.soft_deadline is not None and now >= self.soft_deadline and self.calls > 1:
             # past the soft deadline: the first iterate that meets the constraints is a flyable plan
             self.last_violation = self._violation(arg) if violation is None else violation
