@@ -181,7 +181,7 @@ class ActivePlan:
         one = getattr(raw, "_at", None)      # the LGL interpolant's scalar path (the predictions' ~10^4 calls)
 
         def thrust(x: float) -> float:
-            if one is not None:
+            if one is not None and isinstance(x, (float, int)):
                 return min(max(one(min(max(float(x), t0), t1)), 0.0), max_thrust)
             return float(np.atleast_1d(thrust_many(x))[0])
 

@@ -140,6 +140,26 @@ def test_plan_starts_after_the_latency_and_previous_plan_is_flown_until_then(ada
     assert engine.command_at(0.0145).plan_id == snapshot.plan_id
 
 
+def test_the_predictions_fly_what_command_at_says(adapter):
+    """``flown_controls`` (what the delay, cut-off and estimator predictions integrate) is ``command_at``'s
+    thrust and attitude to the bit: the previous plan before the new one starts, the new one after it, and the
+    cut-off once it is set."""
+    engine = GuidanceEngine(adapter, EngineConfig(latency_s=0.004, terminal_time_s=0.015))
+    x = np.array([1.0, 0.0, 1.0])
+    engine.initialize(state_at(0.0, x))
+    engine.replan(state_at(0.01, x + [1e-5, 0.03, -0.01]), 5.0)
+    times = np.concatenate([np.linspace(0.0, 0.3, 241), [0.014, 0.014 - 1e-12]])
+    for cutoff in (None, 0.12):
+        if cutoff is not None:
+            engine._active = (engine._active[0].with_cutoff(cutoff), engine._active[1])
+        for t in times:
+            command = engine.command_at(float(t))
+            thrust, attitude = engine.flown_controls(float(t))
+            assert thrust == command.thrust
+            np.testing.assert_array_equal(attitude, command.attitude)
+    assert engine.flown_controls(0.2)[0] == 0.0 and engine.command_at(0.2).status == CommandStatus.CUTOFF
+
+
 def test_refresh_cutoff_repredicts_from_each_state_in_the_terminal_phase(adapter):
     """``refresh_cutoff`` (guidance_node calls it on every state between re-plans): None before the terminal
     phase and for an invalid state; in it, the cutoff predicted from the given state, no re-plan record."""
