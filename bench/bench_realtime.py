@@ -9,6 +9,8 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py speed    # ms per iteration, and the --budget-scale
         that emulates the machine the timing targets were met on (then: cases/dispersed --budget-scale K)
+    OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py overhead --period-case ours-IV-coast --seconds 120
+        # where a re-plan's thread CPU goes: estimates, delay prediction, set-up, IPOPT, extraction, plan build
 
 Prints for every flight the thesis-format figures, max q / acceleration between nodes, solve-time median
 and p99 (wall and CPU), deadline misses (re-solves whose wall time exceeded the budget = the compensated
@@ -247,6 +249,92 @@ def speed(seconds: float = 30.0, compiled: bool = False) -> float:
     return ms
 
 
+# (label, module path, class, method) of the re-plan's parts timed by ``overhead``; nested parts (extraction and
+# the slack lift inside the solve, the drag model inside configure) are printed indented under their parent
+OVERHEAD_PARTS = (
+    ("air-data estimate", "ps_guidance.realtime.engine", "GuidanceEngine", "_update_air_estimate"),
+    ("axial-force estimate", "ps_guidance.realtime.engine", "GuidanceEngine", "_update_axial_estimate"),
+    ("thrust estimate (q-gated)", "ps_guidance.realtime.engine", "GuidanceEngine", "_update_thrust_estimate"),
+    ("delay prediction", "ps_guidance.realtime.engine", "GuidanceEngine", "_predict"),
+    ("configure (bounds, parameters)", "ps_guidance.realtime.ascent_coast_guidance", "AscentCoastGuidanceProblem",
+     "configure"),
+    ("  of it: drag-loss model", "ps_guidance.realtime.ascent_coast_guidance", "AscentCoastGuidanceProblem",
+     "_drag_model_at"),
+    ("shifted warm start", "ps_guidance.realtime.ascent_coast_guidance", "AscentCoastGuidanceProblem", "warm_guess"),
+    ("configure (bounds, parameters)", "ps_guidance.realtime.ascent_guidance", "AscentGuidanceProblem", "configure"),
+    ("shifted warm start", "ps_guidance.realtime.ascent_guidance", "AscentGuidanceProblem", "warm_guess"),
+    ("solve (IPOPT and around it)", "ps_guidance.solve.solver", "Solver", "solve"),
+    ("  of it: slack lift", "ps_guidance.solve.solver", "Solver", "_lift_slacks"),
+    ("  of it: solution extraction", "ps_guidance.solve.solver", "Solver", "_extract"),
+    ("plan build (interpolants, coasts)", "ps_guidance.realtime.engine", "GuidanceEngine", "_make_plan"),
+)
+
+
+def overhead(case_name: str, seconds: float) -> dict:
+    """Thread CPU of each part of the re-plan (:data:`OVERHEAD_PARTS`) over the re-solves of the first ``seconds``
+    of an untimed flight (deterministic: the same iterates every run), medians and means per re-solve, and what
+    is left outside the solve. Each part is wrapped with a timer for this run only."""
+    import importlib
+    import time
+
+    from ps_guidance.realtime.engine import GuidanceEngine
+    spent: dict[str, float] = {}
+    active = [False]
+    originals = []
+
+    def timed(label, method):
+        def wrapper(*args, **kwargs):
+            if not active[0]:
+                return method(*args, **kwargs)
+            started = time.thread_time()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                spent[label] = spent.get(label, 0.0) + time.thread_time() - started
+        return wrapper
+
+    for label, module, cls, name in OVERHEAD_PARTS:
+        owner = getattr(importlib.import_module(module), cls)
+        originals.append((owner, name, getattr(owner, name)))
+        setattr(owner, name, timed(label, getattr(owner, name)))
+    rows = []
+    replan = GuidanceEngine.replan
+
+    def timed_replan(self, *args, **kwargs):
+        spent.clear()
+        active[0] = True
+        started = time.thread_time()
+        try:
+            return replan(self, *args, **kwargs)
+        finally:
+            active[0] = False
+            if "solve (IPOPT and around it)" in spent:       # re-solves only (not holds, not the terminal phase)
+                rows.append(dict(spent, total=time.thread_time() - started))
+    GuidanceEngine.replan = timed_replan
+    try:
+        fly(with_clock(case_named(case_name), "untimed"), stop_time=seconds)
+    finally:
+        GuidanceEngine.replan = replan
+        for owner, name, method in originals:
+            setattr(owner, name, method)
+    rows = rows[1:]                                           # [0]: the first re-plan after the pre-flight solve
+    table = {}
+    print(f"overhead: {case_name}, {len(rows)} re-solves in the first {seconds:g} s (untimed), thread CPU ({load()})")
+    print("| part | median [ms] | mean [ms] | share of the mean re-plan |")
+    print("|---|---|---|---|")
+    total_mean = float(np.mean([r["total"] for r in rows]))
+    for label in list(dict.fromkeys(p[0] for p in OVERHEAD_PARTS)) + ["total"]:
+        values = 1e3 * np.array([r.get(label, 0.0) for r in rows])
+        table[label] = {"median_ms": float(np.median(values)), "mean_ms": float(values.mean())}
+        print(f"| {label} | {np.median(values):.2f} | {values.mean():.2f} | "
+              f"{values.mean() / (1e3 * total_mean):.0%} |")
+    outside = 1e3 * np.array([r["total"] - r["solve (IPOPT and around it)"] for r in rows])
+    table["outside the solve"] = {"median_ms": float(np.median(outside)), "mean_ms": float(outside.mean())}
+    print(f"| outside the solve | {np.median(outside):.2f} | {outside.mean():.2f} | "
+          f"{outside.mean() / (1e3 * total_mean):.0%} |", flush=True)
+    return table
+
+
 def run_cases(names, with_reference=True, clock="wall", budget_scale=1.0):
     out = []
     for name in names:
@@ -351,7 +439,8 @@ def _primal_only(solution):
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve", "speed"))
+    parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve", "speed", "overhead"))
+    parser.add_argument("--seconds", type=float, default=120.0, help="overhead: flight time covered")
     parser.add_argument("--points", type=int, nargs="*", default=[20, 30, 40])
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--cases", nargs="*", default=["rea-I", "rea-II", "rea-III", "rea-IV", "ours-III", "ours-IV"])
@@ -389,6 +478,8 @@ def main() -> int:
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
         speed(compiled=args.compiled in ("on", "both"))
+    elif args.what == "overhead":
+        overhead(args.period_case, args.seconds)
     elif args.what == "cases":
         run_cases(args.cases, clock=args.clock, budget_scale=args.budget_scale)
     elif args.what == "resolve":
