@@ -147,10 +147,16 @@ VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
 
 
 def _fly_report(args):
+    """One dispersed flight and then its yardstick, in the same (worker) process. Why the yardstick here: solved
+    in the parent while the workers fly, it made a ``--jobs 2`` sweep three busy processes on two cores, and the
+    flights' thread-CPU timings counted that contention (session 20)."""
     name, seed, clock, variant, budget_scale = args
     case = VARIANTS[variant](with_clock(case_named(name, seed), clock, budget_scale))
     result = fly(case)
-    return report_of(result), result.engine.problem.air_density_scale, case.air_data is not None
+    report = report_of(result)
+    aero = "tabular" if "IV" in name else "simplified"
+    mark = yardsticks(aero, report, model_of(case_named(name, seed).dispersions))
+    return report, result.engine.problem.air_density_scale, case.air_data is not None, mark
 
 
 def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tuple[str, ...],
@@ -159,7 +165,6 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
     without the axial-force estimate); per-flight JSON lines as they land, then per variant the medians, worst
     cases and targets met, and with two variants the paired per-seed differences (same seed = same truth, winds
     and navigation noise)."""
-    aero = "tabular" if "IV" in base else "simplified"
     flights = [(base, seed, clock, variant, budget_scale) for seed in seeds for variant in variants]
     pool = None
     if jobs > 1:
@@ -168,9 +173,8 @@ def dispersed(base: str, seeds: list[int], clock: str, jobs: int, variants: tupl
     flown = pool.imap(_fly_report, flights) if pool is not None else map(_fly_report, flights)
     results: dict[str, list] = {v: [] for v in variants}
     try:
-        for (_, seed, _, variant, _), (report, estimate, air) in zip(flights, flown):   # printed as each flight lands
+        for (_, seed, _, variant, _), (report, estimate, air, mark) in zip(flights, flown):   # printed as each lands
             truth = case_named(base, seed).dispersions
-            mark = yardsticks(aero, report, model_of(truth))
             met = targets(report, mark["basin_optimum"], clock, budget_scale)
             results[variant].append((seed, report, mark, met, estimate, truth.density_scale, air))
             print(json.dumps({"seed": seed, "variant": variant, "truth_density_scale": truth.density_scale,
