@@ -391,30 +391,29 @@ class GuidanceEngine:
 
     def command_at(self, t: float) -> Command:
         """The command at mission time ``t`` from the plan being flown (cheap; safe from any thread)."""
-        active = self._active
-        if active is None:
+        plan = self._plan_flown_at(t)
+        if plan is None:
             return Command(time=float(t), status=CommandStatus.WAITING, thrust=0.0,
                            thrust_direction=np.array([1.0, 0.0, 0.0]), attitude=IDENTITY_QUATERNION,
                            reason="guidance not initialised")
-        plan, previous = active
-        if previous is not None and t < plan.t_start:
-            command = previous.command(t)
-            if plan.cutoff_time is not None and t >= plan.cutoff_time:
-                command = plan.command(t)
-            return command
         return plan.command(t)
 
     def flown_controls(self, t: float) -> tuple[float, np.ndarray]:
         """(thrust, attitude) of :meth:`command_at` at ``t``, without building the command (the predictions)."""
+        plan = self._plan_flown_at(t)
+        return (0.0, IDENTITY_QUATERNION) if plan is None else plan.thrust_and_attitude(t)
+
+    def _plan_flown_at(self, t: float) -> ActivePlan | None:
+        """The plan whose commands fly at ``t``: the previous one before the active plan starts (unless the
+        active plan's cut-off is already past), else the active one; None before the first plan. One read of
+        the (plan, previous) pair, so a concurrent re-plan is seen whole or not at all."""
         active = self._active
         if active is None:
-            return 0.0, IDENTITY_QUATERNION
+            return None
         plan, previous = active
-        if previous is not None and t < plan.t_start:
-            if plan.cutoff_time is not None and t >= plan.cutoff_time:
-                return plan.thrust_and_attitude(t)
-            return previous.thrust_and_attitude(t)
-        return plan.thrust_and_attitude(t)
+        if previous is not None and t < plan.t_start and not (plan.cutoff_time is not None and t >= plan.cutoff_time):
+            return previous
+        return plan
 
     # ---- internals --------------------------------------------------------------------------------
     def _near_feasible(self, stopped):
