@@ -231,27 +231,39 @@ class Solver:
         cold["iteration_callback"] = self._callback
         self._cold = ca.nlpsol(f"{tp.problem.name}_cold", "ipopt", tp.nlp, cold)
         shared = {name: self._cold.get_function(f"nlp_{name}") for name in ("hess_l", "jac_g", "grad_f")}
+        warm_nlp, warm_extra = tp.nlp, {}
         self.derivatives = "virtual machine"     # or "compiled"
         self.compiled_libraries: dict[str, str] = {}
         self.compile_time_s = 0.0                 # this build's compiling (0 when every library was cached)
         if self.options.compiled_derivatives:
+            nlp = tp.nlp
+            shared["fg"] = ca.Function("nlp_fg", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
             shared = self._compiled(shared)
             if self.derivatives == "compiled":
                 cold.update({"hess_lag": shared["hess_l"], "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
                 self._cold = ca.nlpsol(f"{tp.problem.name}_cold", "ipopt", tp.nlp, cold)
+                # the warm instances evaluate f and g compiled too (IPOPT calls g once per iterate: 0.3 ms of
+                # ~9 ms per iteration through the virtual machine on the boost NLP, session 21; the iterates are
+                # the same to the bit). A compiled NLP has no derivatives of its own, so CasADi must not build
+                # its gradient function (only used for lam_p, which the guidance never reads).
+                warm_nlp, warm_extra = shared["fg"], {"no_nlp_grad": True, "calc_lam_p": False}
         warm = self.warm_options.to_casadi(self.options)
         warm.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
                      "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
-        self._warm = ca.nlpsol(f"{tp.problem.name}_warm", "ipopt", tp.nlp, warm)
+        warm.update(warm_extra)
+        self._warm = ca.nlpsol(f"{tp.problem.name}_warm", "ipopt", warm_nlp, warm)
         self.recovery_options = recovery_options
         self._recovery = None
         if recovery_options is not None:
             recovery = recovery_options.to_casadi(self.options)
             recovery.update({"iteration_callback": self._callback, "hess_lag": shared["hess_l"],
-                             "jac_g": shared["jac_g"], "grad_f": shared["grad_f"]})
-            self._recovery = ca.nlpsol(f"{tp.problem.name}_recovery", "ipopt", tp.nlp, recovery)
+                             "jac_g": shared["jac_g"], "grad_f": shared["grad_f"], **warm_extra})
+            self._recovery = ca.nlpsol(f"{tp.problem.name}_recovery", "ipopt", warm_nlp, recovery)
         self._jac_g = shared["jac_g"]
-        self._g_function = self._cold.get_function("nlp_g")
+        if warm_nlp is not tp.nlp:          # the compiled f, g: the slack lift's g too
+            self._g_function = lambda x, p, fg=warm_nlp: fg(x, p)[1]
+        else:
+            self._g_function = self._cold.get_function("nlp_g")
         self.nlpsol_build_time_s = time.perf_counter() - started
         self._slack_lifts: list[tuple[np.ndarray, np.ndarray, float, float, float]] = []
         self.reset_bounds()

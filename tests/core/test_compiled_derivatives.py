@@ -36,7 +36,7 @@ def test_compiled_derivatives_give_the_virtual_machines_iterates(cache):
     reference = _goddard(False)
     fast = _goddard(True)
     assert reference.derivatives == "virtual machine" and fast.derivatives == "compiled"
-    assert fast.compile_time_s > 0.0 and len(list(cache.glob("*.so"))) == 3
+    assert fast.compile_time_s > 0.0 and len(list(cache.glob("*.so"))) == 4      # H, J, grad f and (f, g)
     cold_vm, cold_c = reference.solve(), fast.solve()
     assert cold_c.success and cold_c.iterations == cold_vm.iterations
     assert cold_c.objective == pytest.approx(cold_vm.objective, rel=1e-10)
@@ -44,6 +44,10 @@ def test_compiled_derivatives_give_the_virtual_machines_iterates(cache):
     warm_vm, warm_c = reference.solve(cold_vm), fast.solve(cold_c)
     assert warm_c.warm_started and warm_c.iterations == warm_vm.iterations
     assert warm_c.objective == pytest.approx(warm_vm.objective, rel=1e-10)
+    # the warm instance evaluates the compiled f and g (no virtual machine left in its iterations)
+    assert [f.class_name() for f in fast._warm.get_function("nlp_g").find_functions()] == ["External"]
+    assert float(fast._g_function(warm_c.nlp.x, fast.parameter_values)[0]) == pytest.approx(
+        float(reference._g_function(warm_vm.nlp.x, reference.parameter_values)[0]), abs=1e-9)
 
 
 def test_another_process_loads_the_cache_and_a_damaged_file_is_rebuilt(cache, capsys):
@@ -52,7 +56,7 @@ def test_another_process_loads_the_cache_and_a_damaged_file_is_rebuilt(cache, ca
              "assert s.derivatives == 'compiled' and s.compile_time_s > 0")
     subprocess.run([sys.executable, "-c", build], check=True, timeout=600, cwd=ROOT, env=os.environ.copy())
     libraries = sorted(cache.glob("*.so"))
-    assert len(libraries) == 3
+    assert len(libraries) == 4
     hessian = next(path for path in libraries if path.name.startswith("nlp_hess_l"))
     hessian.write_bytes(b"not a shared object")
     rebuilt = _goddard(True)
