@@ -271,6 +271,8 @@ OVERHEAD_PARTS = (
     ("  of it: slack lift", "ps_guidance.solve.solver", "Solver", "_lift_slacks"),
     ("  of it: solution extraction", "ps_guidance.solve.solver", "Solver", "_extract"),
     ("plan build (interpolants, coasts)", "ps_guidance.realtime.engine", "GuidanceEngine", "_make_plan"),
+    ("after the plan is published (deferred axial sample)", "ps_guidance.realtime.engine", "GuidanceEngine",
+     "_run_deferred_axial_estimate"),
 )
 
 
@@ -332,10 +334,14 @@ def overhead(case_name: str, seconds: float) -> dict:
         table[label] = {"median_ms": float(np.median(values)), "mean_ms": float(values.mean())}
         print(f"| {label} | {np.median(values):.2f} | {values.mean():.2f} | "
               f"{values.mean() / (1e3 * total_mean):.0%} |")
-    outside = 1e3 * np.array([r["total"] - r["solve (IPOPT and around it)"] for r in rows])
-    table["outside the solve"] = {"median_ms": float(np.median(outside)), "mean_ms": float(outside.mean())}
-    print(f"| outside the solve | {np.median(outside):.2f} | {outside.mean():.2f} | "
-          f"{outside.mean() / (1e3 * total_mean):.0%} |", flush=True)
+    deferred = "after the plan is published (deferred axial sample)"
+    published = 1e3 * np.array([r["total"] - r.get(deferred, 0.0) for r in rows])
+    outside = 1e3 * np.array([r["total"] - r.get(deferred, 0.0) - r["solve (IPOPT and around it)"] for r in rows])
+    for label, values in (("until the plan is published", published),
+                          ("of it outside the solve", outside)):
+        table[label] = {"median_ms": float(np.median(values)), "mean_ms": float(values.mean())}
+        print(f"| {label} | {np.median(values):.2f} | {values.mean():.2f} | "
+              f"{values.mean() / (1e3 * total_mean):.0%} |", flush=True)
     return table
 
 

@@ -149,6 +149,12 @@ class EngineConfig:
         cycle otherwise restarts from the same stale plan and may need the same too-long step again (session
         17: 16 cycles in a row missed); continuing the iterate spreads one long solve over cycles, as
         real-time iteration schemes do. None: restart from the last good plan.
+    axial_estimate_after_publish : the axial estimator's sample from (previous, current) measured state runs
+        after the re-plan has published its plan (or fallen back), not before the solve: its RK4 flight of the
+        interval (~9 ms of thread CPU a cycle, session 20) leaves the path from measurement to plan, and the
+        re-solve flies the correction learned up to the previous measurement (one cycle, 1 s, older; the
+        estimate moves by a forgetting fit over tens of samples). The record's ``after_publish_cpu_s`` says what
+        the sample cost. False: sampled before the solve, as until session 20.
     """
 
     latency_s: float = 0.0
@@ -181,6 +187,7 @@ class EngineConfig:
     deadline_feasibility_tol: float | None = None
     stop_before_overrun: bool = False
     continuation_violation_tol: float | None = None
+    axial_estimate_after_publish: bool = False
 
 
 @dataclass(frozen=True)
@@ -198,6 +205,7 @@ class ReplanRecord:
     deadline_missed: bool
     relaxation: float
     solved: bool               # False in the terminal phase (no NLP solved)
+    after_publish_cpu_s: float = 0.0   # thread CPU of the work after the plan was published (deferred estimates)
 
 
 class GuidanceEngine:
@@ -214,6 +222,7 @@ class GuidanceEngine:
         self._good = None                 # last successful core Solution (warm-start source)
         self._continuation = None         # a timed-out iterate the next re-solve starts from (never flown)
         self._solve_lock = threading.Lock()
+        self._deferred = None             # (last, state, flown pair) of an axial sample run after publishing
         self._next_plan_id = 1
         self.records: list[ReplanRecord] = []
         self.terminal = False
@@ -274,120 +283,141 @@ class GuidanceEngine:
     def replan(self, state: MeasuredState, wall_budget_s: float | None = None) -> PlanSnapshot:
         """Warm re-solve from ``state`` within ``wall_budget_s`` (see the module docstring)."""
         with self._solve_lock:
-            started = time.perf_counter()
-            self._cpu_started = time.process_time()
-            self._clock_started = self._clock()
-            if self._active is None:
-                return self.initialize(state)
-            plan = self._active[0]
-            reason = state.invalid_reason()
-            if reason is not None:
-                return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
-            last, self._last_measured = self._last_measured, state
-            if self.config.estimate_thrust_scale and self.axial_estimator is None:
-                self._update_thrust_estimate(last, state)      # else the axial estimator's joint fit owns it
-            if self.config.estimate_air_density:
-                self._update_air_estimate(state)
-            if self.axial_estimator is not None:
-                self._update_axial_estimate(last, state)
-            t_start = state.time + self.config.latency_s
-            adapter = self.problem
-            if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
-                return self._terminal_update(state, started, wall_budget_s)
-            hold = adapter.hold_reason(t_start, self._good)
-            if hold is not None:
-                refined = adapter.refine_held_plan(state, plan, self)
-                if refined is not None:
-                    plan = refined
-                    self._active = (refined, self._active[1])
-                self._record(state.time, self.command_at(t_start).status, None, started, wall_budget_s, solved=False)
-                return plan.snapshot
-            predicted = self._predict(state, t_start)
-            states = adapter.states_from_measurement(predicted)
-            times = adapter.configure(t_start, states, self._good)
-            source, self._continuation = self._continuation, None
-            if source is None or source.nlp.layout_key != adapter.solver.transcribed.layout_key:
-                source = self._good
-            guess = adapter.warm_guess(source, times) if self.config.shift_warm_start else source
-            remaining = soft = None
-            if wall_budget_s is not None:
-                elapsed = self._clock() - self._clock_started
-                reserve = self.config.post_solve_reserve_fraction * wall_budget_s
-                remaining = max(wall_budget_s - reserve - elapsed, 1e-3)
-                if self.config.soft_deadline_fraction is not None:
-                    soft = max(self.config.soft_deadline_fraction * wall_budget_s - elapsed, 0.0)
-            has_recovery = getattr(adapter.solver, "recovery_options", None) is not None
-            recovery = self._recovering and self.config.recover_after_failure and has_recovery
-            switch = None
-            if (remaining is not None and has_recovery and not recovery
-                    and self.config.recovery_switch_fraction is not None):
-                switch = max(self.config.recovery_switch_fraction * wall_budget_s
-                             - (self._clock() - self._clock_started), 1e-3)
-            keep = self.config.deadline_feasibility_tol is not None    # a timed-out iterate may be flown
-            solution = adapter.solver.solve(guess, max_wall_time=remaining if switch is None else min(remaining, switch),
-                                            max_iter=self.config.max_iter, feasible_after=soft,
-                                            feasibility_tol=self.config.feasibility_tol, clock=self._clock,
-                                            costates=False, recovery=recovery, least_violating_at_limit=keep,
-                                            stop_before_overrun=self.config.stop_before_overrun)
-            stopped = [solution]
-            if switch is not None and switch < remaining and solution.status == SolveStatus.TIME_LIMIT:
-                # no flyable iterate by the switch: the rest of the budget goes to the recovery instance
-                left = wall_budget_s - reserve - (self._clock() - self._clock_started)
-                if left > 1e-3:
-                    recovery = True
-                    solution = adapter.solver.solve(guess, max_wall_time=left, max_iter=self.config.max_iter,
-                                                    feasible_after=0.0, feasibility_tol=self.config.feasibility_tol,
-                                                    clock=self._clock, costates=False, recovery=True,
-                                                    least_violating_at_limit=keep,
-                                                    stop_before_overrun=self.config.stop_before_overrun)
-                    stopped.append(solution)
-            if solution.status == SolveStatus.TIME_LIMIT:
-                near = self._near_feasible(stopped)
-                if near is not None:
-                    recovery = recovery and near is solution
-                    solution = replace(near, status=SolveStatus.NEAR_FEASIBLE)
-            capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
-                         and np.isfinite(solution.objective))
-            self._recovering = not (solution.usable or capped_ok)
-            if not (solution.usable or capped_ok):
-                why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
-                tol = self.config.continuation_violation_tol
-                if (tol is not None and solution.status == SolveStatus.TIME_LIMIT and np.all(np.isfinite(solution.nlp.x))
-                        and np.isfinite(solution.max_violation) and solution.max_violation <= tol):
-                    self._continuation = solution
-                    why += "; the next re-solve continues from its iterate"
-                return self._fallback(state, why, started, wall_budget_s, solution)
-            self._good = solution          # capped: Rea flew (and restarted from) the capped iterate
-            status = self._status_of(solution)
-            if solution.success:
-                note = ""
-            elif solution.status == SolveStatus.FEASIBLE:
-                note = (f"feasible iterate at the soft deadline ({solution.iterations} it, "
-                        f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
-            elif solution.status == SolveStatus.NEAR_FEASIBLE:
-                note = (f"near-feasible iterate at the hard limit ({solution.iterations} it, violation "
-                        f"{solution.max_violation:.1e} <= {self.config.deadline_feasibility_tol:.0e}; not yet "
-                        f"feasible to {self.config.feasibility_tol:.0e})")
+            self._deferred = None
+            snapshot = self._replan(state, wall_budget_s)
+            if self._deferred is not None:
+                self._run_deferred_axial_estimate(*self._deferred)
+            return snapshot
+
+    def _run_deferred_axial_estimate(self, last, state, flown_pair) -> None:
+        """The axial sample of ``EngineConfig.axial_estimate_after_publish``, on the commands of ``flown_pair``
+        (the (plan, previous) pair that flew up to ``state``), its cost added to the call's record."""
+        self._deferred = None
+        started = time.thread_time()
+        self._update_axial_estimate(last, state, flown_pair)
+        if self.records:
+            self.records[-1] = replace(self.records[-1], after_publish_cpu_s=time.thread_time() - started)
+
+    def _replan(self, state: MeasuredState, wall_budget_s: float | None) -> PlanSnapshot:
+        started = time.perf_counter()
+        self._cpu_started = time.process_time()
+        self._clock_started = self._clock()
+        if self._active is None:
+            return self.initialize(state)
+        plan = self._active[0]
+        reason = state.invalid_reason()
+        if reason is not None:
+            return self._fallback(state, f"state rejected: {reason}", started, wall_budget_s, None, valid=False)
+        last, self._last_measured = self._last_measured, state
+        if self.config.estimate_thrust_scale and self.axial_estimator is None:
+            self._update_thrust_estimate(last, state)      # else the axial estimator's joint fit owns it
+        if self.config.estimate_air_density:
+            self._update_air_estimate(state)
+        if self.axial_estimator is not None:
+            if self.config.axial_estimate_after_publish:
+                self._deferred = (last, state, self._active)    # the commands flown up to ``state``
             else:
-                note = f"capped iterate ({solution.iterations} it, not converged)"
-            if recovery:
-                note = (note + "; " if note else "") + "re-solved on the recovery instance after a failed re-solve"
-            new_plan = self._make_plan(solution, predicted, status, note)
-            self._active = (new_plan, plan)
-            self._record(state.time, status, solution, started, wall_budget_s, solved=True)
-            return new_plan.snapshot
+                self._update_axial_estimate(last, state)
+        t_start = state.time + self.config.latency_s
+        adapter = self.problem
+        if self.terminal or adapter.final_time(plan.solution) - t_start < self.config.terminal_time_s:
+            return self._terminal_update(state, started, wall_budget_s)
+        hold = adapter.hold_reason(t_start, self._good)
+        if hold is not None:
+            refined = adapter.refine_held_plan(state, plan, self)
+            if refined is not None:
+                plan = refined
+                self._active = (refined, self._active[1])
+            self._record(state.time, self.command_at(t_start).status, None, started, wall_budget_s, solved=False)
+            return plan.snapshot
+        predicted = self._predict(state, t_start)
+        states = adapter.states_from_measurement(predicted)
+        times = adapter.configure(t_start, states, self._good)
+        source, self._continuation = self._continuation, None
+        if source is None or source.nlp.layout_key != adapter.solver.transcribed.layout_key:
+            source = self._good
+        guess = adapter.warm_guess(source, times) if self.config.shift_warm_start else source
+        remaining = soft = None
+        if wall_budget_s is not None:
+            elapsed = self._clock() - self._clock_started
+            reserve = self.config.post_solve_reserve_fraction * wall_budget_s
+            remaining = max(wall_budget_s - reserve - elapsed, 1e-3)
+            if self.config.soft_deadline_fraction is not None:
+                soft = max(self.config.soft_deadline_fraction * wall_budget_s - elapsed, 0.0)
+        has_recovery = getattr(adapter.solver, "recovery_options", None) is not None
+        recovery = self._recovering and self.config.recover_after_failure and has_recovery
+        switch = None
+        if (remaining is not None and has_recovery and not recovery
+                and self.config.recovery_switch_fraction is not None):
+            switch = max(self.config.recovery_switch_fraction * wall_budget_s
+                         - (self._clock() - self._clock_started), 1e-3)
+        keep = self.config.deadline_feasibility_tol is not None    # a timed-out iterate may be flown
+        solution = adapter.solver.solve(guess, max_wall_time=remaining if switch is None else min(remaining, switch),
+                                        max_iter=self.config.max_iter, feasible_after=soft,
+                                        feasibility_tol=self.config.feasibility_tol, clock=self._clock,
+                                        costates=False, recovery=recovery, least_violating_at_limit=keep,
+                                        stop_before_overrun=self.config.stop_before_overrun)
+        stopped = [solution]
+        if switch is not None and switch < remaining and solution.status == SolveStatus.TIME_LIMIT:
+            # no flyable iterate by the switch: the rest of the budget goes to the recovery instance
+            left = wall_budget_s - reserve - (self._clock() - self._clock_started)
+            if left > 1e-3:
+                recovery = True
+                solution = adapter.solver.solve(guess, max_wall_time=left, max_iter=self.config.max_iter,
+                                                feasible_after=0.0, feasibility_tol=self.config.feasibility_tol,
+                                                clock=self._clock, costates=False, recovery=True,
+                                                least_violating_at_limit=keep,
+                                                stop_before_overrun=self.config.stop_before_overrun)
+                stopped.append(solution)
+        if solution.status == SolveStatus.TIME_LIMIT:
+            near = self._near_feasible(stopped)
+            if near is not None:
+                recovery = recovery and near is solution
+                solution = replace(near, status=SolveStatus.NEAR_FEASIBLE)
+        capped_ok = (solution.status == SolveStatus.MAX_ITER and self.config.accept_capped_iterate
+                     and np.isfinite(solution.objective))
+        self._recovering = not (solution.usable or capped_ok)
+        if not (solution.usable or capped_ok):
+            why = f"re-solve {solution.status.value} ({solution.return_status}) after {solution.iterations} it"
+            tol = self.config.continuation_violation_tol
+            if (tol is not None and solution.status == SolveStatus.TIME_LIMIT and np.all(np.isfinite(solution.nlp.x))
+                    and np.isfinite(solution.max_violation) and solution.max_violation <= tol):
+                self._continuation = solution
+                why += "; the next re-solve continues from its iterate"
+            return self._fallback(state, why, started, wall_budget_s, solution)
+        self._good = solution          # capped: Rea flew (and restarted from) the capped iterate
+        status = self._status_of(solution)
+        if solution.success:
+            note = ""
+        elif solution.status == SolveStatus.FEASIBLE:
+            note = (f"feasible iterate at the soft deadline ({solution.iterations} it, "
+                    f"{1e3 * solution.solve_time_s:.0f} ms; not yet optimal)")
+        elif solution.status == SolveStatus.NEAR_FEASIBLE:
+            note = (f"near-feasible iterate at the hard limit ({solution.iterations} it, violation "
+                    f"{solution.max_violation:.1e} <= {self.config.deadline_feasibility_tol:.0e}; not yet "
+                    f"feasible to {self.config.feasibility_tol:.0e})")
+        else:
+            note = f"capped iterate ({solution.iterations} it, not converged)"
+        if recovery:
+            note = (note + "; " if note else "") + "re-solved on the recovery instance after a failed re-solve"
+        new_plan = self._make_plan(solution, predicted, status, note)
+        self._active = (new_plan, plan)
+        self._record(state.time, status, solution, started, wall_budget_s, solved=True)
+        return new_plan.snapshot
 
     def step(self, state: MeasuredState, wall_budget_s: float | None = None) -> tuple[Command, PlanSnapshot]:
         """Re-plan from ``state`` and return the command for ``state.time`` with the resulting plan."""
         snapshot = self.replan(state, wall_budget_s)
         return self.command_at(state.time), snapshot
 
-    def flown_switches(self) -> tuple[float, ...]:
+    def flown_switches(self, pair=None) -> tuple[float, ...]:
         """Sorted engine on/off times of the plans ``command_at`` reads (the active plan and, before its
-        start, the previous one): integrations of the flown commands end their steps on them."""
-        if self._active is None:
+        start, the previous one; or those of an earlier (plan, previous) ``pair``): integrations of the flown
+        commands end their steps on them."""
+        active = self._active if pair is None else pair
+        if active is None:
             return ()
-        return tuple(sorted(x for plan in self._active if plan is not None for x in engine_switches(plan)))
+        return tuple(sorted(x for plan in active if plan is not None for x in engine_switches(plan)))
 
     def command_at(self, t: float) -> Command:
         """The command at mission time ``t`` from the plan being flown (cheap; safe from any thread)."""
@@ -398,16 +428,17 @@ class GuidanceEngine:
                            reason="guidance not initialised")
         return plan.command(t)
 
-    def flown_controls(self, t: float) -> tuple[float, np.ndarray]:
-        """(thrust, attitude) of :meth:`command_at` at ``t``, without building the command (the predictions)."""
-        plan = self._plan_flown_at(t)
+    def flown_controls(self, t: float, pair=None) -> tuple[float, np.ndarray]:
+        """(thrust, attitude) of :meth:`command_at` at ``t``, without building the command (the predictions);
+        with ``pair``, of an earlier (plan, previous) pair."""
+        plan = self._plan_flown_at(t, pair)
         return (0.0, IDENTITY_QUATERNION) if plan is None else plan.thrust_and_attitude(t)
 
-    def _plan_flown_at(self, t: float) -> ActivePlan | None:
+    def _plan_flown_at(self, t: float, pair=None) -> ActivePlan | None:
         """The plan whose commands fly at ``t``: the previous one before the active plan starts (unless the
         active plan's cut-off is already past), else the active one; None before the first plan. One read of
         the (plan, previous) pair, so a concurrent re-plan is seen whole or not at all."""
-        active = self._active
+        active = self._active if pair is None else pair
         if active is None:
             return None
         plan, previous = active
@@ -562,19 +593,21 @@ class GuidanceEngine:
         residual = np.asarray(state.velocity) - x[3:6]
         adapter.thrust_model_scale = estimator.update(residual, thrust_dv, adapter.thrust_model_scale)
 
-    def _fly_flown_commands(self, x: np.ndarray, t0: float, t1: float, step_s: float, integrand, stop=None):
+    def _fly_flown_commands(self, x: np.ndarray, t0: float, t1: float, step_s: float, integrand, stop=None,
+                            pair=None):
         """The guidance model flown by RK4 from ``x`` at ``t0`` to ``t1`` under the commands flown
         (:meth:`_interval_steps`), with the integrals ∫ integrand(t, x, thrust, attitude) dt (a tuple of arrays)
         accumulated with the same stage weights, so that they belong to the same predicted path. Returns
         (x(t1), integrals), or None as soon as ``stop(t, x)`` holds at the end of a step. The end stages are
-        one-sided: a command jump sits on a step's edges."""
+        one-sided: a command jump sits on a step's edges. ``pair``: the commands of an earlier (plan, previous)
+        pair (:meth:`flown_controls`)."""
         adapter, integrals = self.problem, None
-        for t, h in self._interval_steps(t0, t1, step_s):
+        for t, h in self._interval_steps(t0, t1, step_s, pair):
             slopes = []
             for dt, weight in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
                 xs = x if not slopes else x + dt * h * slopes[-1]
                 ts = t + dt * h + {0.0: LEFT_LIMIT_S, 1.0: -LEFT_LIMIT_S}.get(dt, 0.0)
-                thrust, attitude = self.flown_controls(ts)
+                thrust, attitude = self.flown_controls(ts, pair)
                 slopes.append(adapter.derivative(ts, xs, thrust, attitude))
                 w = weight * h / 6.0
                 values = integrand(ts, xs, thrust, attitude)
@@ -586,14 +619,14 @@ class GuidanceEngine:
                 return None
         return x, tuple(integrals)
 
-    def _interval_steps(self, t0: float, t1: float, step_s: float) -> list[tuple[float, float]]:
+    def _interval_steps(self, t0: float, t1: float, step_s: float, pair=None) -> list[tuple[float, float]]:
         """(start, length) of the RK4 steps of a prediction over [t0, t1] under the commands flown. Why steps end
         on the jumps: the commands jump where the plan computed from the previous state took over (its t_start)
         and at ignitions, cut-offs and throttle ends; a jump inside a step biases the prediction by ~1 % of a
         step's thrust increment."""
-        plan = self._active[0]
+        plan = (self._active if pair is None else pair)[0]
         jumps = {plan.t_start} | ({plan.throttle[1]} if plan.throttle is not None else set())
-        jumps |= set(self.flown_switches())
+        jumps |= set(self.flown_switches(pair))
         breaks = [t0] + sorted(j for j in jumps if t0 < j < t1) + [t1]
         edges = []
         for a, b in zip(breaks[:-1], breaks[1:]):
@@ -601,18 +634,19 @@ class GuidanceEngine:
             edges += [(a + (b - a) * k / n, (b - a) / n) for k in range(n)]
         return edges
 
-    def _update_axial_estimate(self, last: MeasuredState | None, state: MeasuredState) -> None:
+    def _update_axial_estimate(self, last: MeasuredState | None, state: MeasuredState, pair=None) -> None:
         """One sample of :class:`AxialForceEstimator` from the pair (``last``, ``state``): the guidance model
         flown between them with the commands issued, integrating the thrust's, each Mach basis function's and
         the model's own axial-force velocity increments (RK4 weights) beside the state; then the new correction
-        into the adapter (NLP parameters at the next configure, and the predictions)."""
+        into the adapter (NLP parameters at the next configure, and the predictions). ``pair``: the (plan,
+        previous) pair that flew the interval, when a newer plan has been published since (deferred sample)."""
         estimator, adapter = self.axial_estimator, self.problem
         if last is None or not 0.0 < state.time - last.time <= estimator.max_interval_s:
             return
         x_start, x_end = adapter.state_vector(last), adapter.state_vector(state)
         flown = max(adapter.dynamic_pressure(last.time, x_start, wind=False),
                     adapter.dynamic_pressure(state.time, x_end, wind=False)) >= estimator.flown_min_q_pa
-        if self.command_at(last.time).thrust <= 0.0 or self.command_at(state.time).thrust <= 0.0:
+        if self.flown_controls(last.time, pair)[0] <= 0.0 or self.flown_controls(state.time, pair)[0] <= 0.0:
             return                       # the joint fit's thrust profile assumes the engine burns throughout
         basis = estimator.basis
 
@@ -622,9 +656,9 @@ class GuidanceEngine:
                     -qa_per_m * np.outer(body_x, basis.values(mach)), -qa_per_m * c_a * body_x)
 
         x, (thrust_dv, axial_dv, model_axial_dv) = self._fly_flown_commands(x_start, last.time, state.time,
-                                                                            estimator.step_s, regressors)
+                                                                            estimator.step_s, regressors, pair=pair)
         residual = np.asarray(state.velocity) - x[3:6]
-        mach = max(adapter.axial_force_model(xe, self.command_at(te).attitude)[2]      # the interval's highest
+        mach = max(adapter.axial_force_model(xe, self.flown_controls(te, pair)[1])[2]      # the interval's highest
                    for xe, te in ((x_start, last.time), (x_end, state.time)))
         before = adapter.axial_corrections
         corrections = estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, adapter.air_q_factor,

@@ -336,3 +336,38 @@ def test_beyond_the_flown_mach_range_the_guidance_flies_the_estimate_at_the_fron
     # a non-finite sample changes nothing
     before = estimator.planning_corrections.copy()
     assert np.array_equal(estimator.update(residual, thrust_dv, axial_dv, model_axial_dv, 1.0, 1.0, before, np.nan), before)
+
+
+@pytest.mark.parametrize("stop_time", [4.0])
+def test_a_sample_taken_after_the_plan_is_published_is_the_sample_taken_before_the_solve(monkeypatch, stop_time):
+    """``EngineConfig.axial_estimate_after_publish`` moves the axial sample of (previous, current) state out of
+    the path from measurement to plan. It must still integrate the commands that flew the interval (the pair of
+    plans before the swap), so its first sample is the immediate one to the bit; its cost is in the record's
+    ``after_publish_cpu_s`` and not in the re-plan's timings."""
+    from dataclasses import replace
+
+    from ps_guidance.flight import CASES, fly
+    from ps_guidance.realtime.engine import GuidanceEngine
+    samples = {}
+    original = GuidanceEngine._update_axial_estimate
+
+    def recording(self, last, state, pair=None):
+        original(self, last, state, pair)
+        samples.setdefault(self.config.axial_estimate_after_publish, []).append(
+            (state.time, self.axial_estimator.samples, self.axial_estimator.corrections.copy(),
+             self.axial_estimator.thrust_scale))
+
+    monkeypatch.setattr(GuidanceEngine, "_update_axial_estimate", recording)
+    base = replace(CASES["ours-IV-coast"], wall_budget_s=None)
+    flights = {}
+    for deferred in (False, True):
+        case = replace(base, engine=replace(base.engine, axial_estimate_after_publish=deferred))
+        flights[deferred] = fly(case, stop_time=stop_time)
+    before, after = samples[False], samples[True]
+    first = next(k for k, row in enumerate(before) if row[1] > 0)          # the first cycle that took a sample
+    assert after[first][:2] == before[first][:2]
+    np.testing.assert_array_equal(after[first][2], before[first][2])
+    assert after[first][3] == before[first][3]
+    records = {key: [r for r in flight.engine.records if r.solved] for key, flight in flights.items()}
+    assert all(r.after_publish_cpu_s == 0.0 for r in records[False])
+    assert sum(r.after_publish_cpu_s > 0.0 for r in records[True]) >= len(records[True]) - 1
