@@ -120,14 +120,22 @@ derivatives run as compiled C (cached; the first build on a machine compiles for
 flights the misses fell from 77 to 14 and the emulated median re-plan CPU from 55–72 to 30–41 ms (session 18).
 Its re-solves start with the q slack lifted to the starting point's excess (``q_slack_lift``, session 19)."""
 
-OURS_COAST_ENGINE = replace(OURS_ENGINE, wind_factor_forgetting=0.9, wind_factor_trend=True)
+OURS_COAST_ENGINE = replace(OURS_ENGINE, wind_factor_forgetting=0.9, wind_factor_trend=True,
+                            axial_estimate_after_publish=True)
 """The engine of the burn–coast–burn flights: :data:`OURS_ENGINE` with the wind factor a line fitted over the
 air-data readings with forgetting 0.9 (``EngineConfig.wind_factor_trend``) instead of a mean of the last 2–3.
 Why (session 19): the hard q-bucket re-solves followed rises of the factor, half of them from the airspeed noise
 alone. Untimed over 40–100 s of six dispersed seeds, with the slack lift, the re-solves above 26 iterations fell
 from 85 to 48 and the relaxed ones from 51 to 24; max q 14.99 kPa in that window (15.01 before). A slower mean
 (0.8) did as well on the iterations but lagged the jets: seed 12's q 15.16 kPa untimed, 15.17 timed, above
-1.01 × 15 kPa; the line 15.12 kPa (the mean of 2–3 readings 15.14)."""
+1.01 × 15 kPa; the line 15.12 kPa (the mean of 2–3 readings 15.14).
+
+Since session 21 its axial-force sample runs after the plan is published (``axial_estimate_after_publish``): ~11 ms
+of the boost re-plan's thread CPU leave the path from measurement to plan, and each re-solve flies the estimate of
+one cycle earlier. Untimed, nominal: −0.445 % against −0.438 % (a different flight from the first changed
+cycle on, t_f 2087.3 / 2087.9 s). Dispersed seeds 0–5, untimed, the 360 re-solves of 40–100 s: over 26
+iterations 60 → 56, relaxed 26 → 24, mean iterations 21.3 → 14.5, the longest 1006 → 119 (docs/realtime.md,
+session 21)."""
 
 CASES: dict[str, FlightCase] = {
     "rea-I": FlightCase("rea-I", "Rea Case I: open loop, simplified aero in optimizer and truth",

@@ -133,5 +133,6 @@ def test_with_the_axial_estimate_its_joint_thrust_scale_is_the_engines_thrust_es
     assert engine.thrust_estimator.samples == 0
     assert engine.problem.thrust_model_scale == engine.axial_estimator.thrust_scale
     assert engine.problem.thrust_model_scale == pytest.approx(case.dispersions.thrust_scale, abs=1e-3)
-    # the NLPs' slewed value has caught up (1.8 % at 0.1 %/s: 18 s)
-    assert engine.problem.planned_thrust_scale == engine.problem.thrust_model_scale
+    # the NLPs' slewed value has caught up (1.8 % at 0.1 %/s: 18 s) with the estimate of the cycle before: the
+    # coast engine samples after publishing its plan (axial_estimate_after_publish; measured 4e-8 apart at 60 s)
+    assert engine.problem.planned_thrust_scale == pytest.approx(engine.problem.thrust_model_scale, abs=1e-5)
