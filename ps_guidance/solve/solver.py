@@ -133,6 +133,17 @@ class _LimitCallback(ca.Callback):
         self.stop_before_overrun = False
         self.last_tick = 0.0
         self.clock = time.perf_counter
+        # The violation of an iterate, evaluated on the DMs IPOPT hands over: converting x and g to numpy
+        # went through Python lists and cost ~0.35 ms per iteration in flight (~4 % of a boost iteration,
+        # session 22); this is the same max of the same differences. The second output, the sum of the
+        # entries, is not finite when an entry is not (CasADi's fmax would skip a NaN; MX folds z * 0 to 0).
+        x, g = ca.MX.sym("x", n_x), ca.MX.sym("g", n_g)
+        lower, upper = ca.MX.sym("lower", n_x + n_g), ca.MX.sym("upper", n_x + n_g)
+        z = ca.vertcat(x, g)
+        worst = ca.fmax(ca.mmax(ca.fmax(lower - z, z - upper)), 0.0) if n_x + n_g else ca.MX(0.0)
+        self._violation_function = ca.Function("iterate_violation", [x, g, lower, upper],
+                                               [worst, ca.sum1(z) if n_x + n_g else ca.MX(0.0)])
+        self._bound_vectors: tuple | None = None
         self.construct("iteration_limits", {})
 
     def reset(self, max_iter: int | None, max_wall_time: float | None, feasible_after: float | None = None,
@@ -149,18 +160,17 @@ class _LimitCallback(ca.Callback):
         self.soft_deadline = None if feasible_after is None else now + feasible_after
         self.feasibility_tol = feasibility_tol
         self.bounds = bounds
+        self._bound_vectors = None if bounds is None else (
+            ca.DM(np.concatenate([bounds[0], bounds[2]])), ca.DM(np.concatenate([bounds[1], bounds[3]])))
         self.calls = 0
         self.stop_reason = None
         self.last_violation = math.nan
 
     def _violation(self, arg) -> float:
-        lbx, ubx, lbg, ubg = self.bounds
-        x = np.asarray(arg[0]).ravel()
-        g = np.asarray(arg[2]).ravel()
-        worst = float(np.max(np.maximum(lbx - x, x - ubx))) if x.size else 0.0
-        if g.size:
-            worst = max(worst, float(np.max(np.maximum(lbg - g, g - ubg))))
-        return max(worst, 0.0)
+        """max(0, bound and constraint violations) of the iterate; Inf when an entry is not finite (never the
+        least-violating iterate, never feasible)."""
+        worst, total = self._violation_function(arg[0], arg[2], *self._bound_vectors)
+        return float(worst) if math.isfinite(float(total)) else math.inf
 
     def get_n_in(self):
         return ca.nlpsol_n_out()

@@ -93,3 +93,31 @@ def test_stop_before_overrun_ends_a_solve_one_iteration_early_rather_than_late(g
         assert (late.iterations, early.iterations) == (k, k - 1)
     # a limit never approached leaves the solve alone
     assert goddard_solver.solve(max_wall_time=60.0, stop_before_overrun=True).status is SolveStatus.SOLVED
+
+
+def test_the_iteration_callback_measures_violation_as_the_extraction_does(goddard_solver):
+    """The callback evaluates an iterate's violation in CasADi, on the DMs IPOPT passes (session 22: numpy
+    conversion cost ~4 % of a boost iteration): the same max over bounds and constraints as ``_extract``, and
+    Inf, never a feasible-looking value, when an entry is NaN or Inf."""
+    import math
+
+    import casadi as ca
+
+    solver = goddard_solver
+    solution = solver.solve()
+    callback = solver._callback
+    callback.reset(None, None, bounds=(solver.lbx, solver.ubx, solver.lbg, solver.ubg))
+    x, g = solution.nlp.x.copy(), solution.nlp.g.copy()
+    rng = np.random.default_rng(3)
+    for scale in (0.0, 1e-3, 0.3):
+        xp, gp = x + scale * rng.standard_normal(x.size), g + scale * rng.standard_normal(g.size)
+        expected = max(0.0, float(np.max(np.maximum(solver.lbx - xp, xp - solver.ubx))),
+                       float(np.max(np.maximum(solver.lbg - gp, gp - solver.ubg))))
+        assert callback._violation([ca.DM(xp), ca.DM(0.0), ca.DM(gp)]) == expected     # bit for bit
+    for bad in (math.nan, math.inf):
+        gp = g.copy()
+        gp[g.size // 2] = bad
+        assert callback._violation([ca.DM(x), ca.DM(0.0), ca.DM(gp)]) == math.inf
+        xp = x.copy()
+        xp[0] = bad
+        assert callback._violation([ca.DM(xp), ca.DM(0.0), ca.DM(g)]) == math.inf
