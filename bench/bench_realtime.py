@@ -4,7 +4,7 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
-        [--air-data on|off|both] [--axial on|off|both] [--jobs 2] [--clock thread_cpu]
+        [--air-data on|off|both] [--axial on|off|both] [--hessian-shift on|off|both] [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py speed    # ms per iteration, and the --budget-scale
@@ -137,12 +137,21 @@ def with_continuation(case, tol: float = 0.1):
     return replace(case, engine=replace(case.engine, continuation_violation_tol=tol))
 
 
+def without_hessian_shift(case):
+    """``case`` (a burn–coast–burn one) whose boost re-solves step with the exact Hessian
+    (``AscentCoastGuidanceConfig.attitude_hessian_shift`` empty)."""
+    if not hasattr(case.guidance, "attitude_hessian_shift"):
+        raise ValueError(f"{case.name}: only the burn-coast-burn guidance has the attitude Hessian shift")
+    return replace(case, guidance=replace(case.guidance, attitude_hessian_shift=()))
+
+
 VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
             "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale,
             "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation,
             "compiled derivatives": with_compiled_derivatives,
-            "virtual machine": lambda case: with_derivatives(case, "virtual-machine")}
+            "virtual machine": lambda case: with_derivatives(case, "virtual-machine"),
+            "attitude Hessian shift": lambda case: case, "exact Hessian": without_hessian_shift}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -484,6 +493,10 @@ def main() -> int:
                              "default), in CasADi's virtual machine (off), or both (paired). Overrides the other "
                              "variant options. speed (always measures the virtual machine, the reference's): 'on' "
                              "or 'both' also flies the compiled derivatives, side by side")
+    parser.add_argument("--hessian-shift", choices=("on", "off", "both"), default=None,
+                        help="dispersed: the boost re-solves step with the attitude Hessian shift (on; the "
+                             "ours-*-coast cases' default), with the exact Hessian (off), or both (paired). "
+                             "Overrides the other variant options")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
@@ -510,6 +523,9 @@ def main() -> int:
         if args.compiled is not None:
             variants = {"both": ("compiled derivatives", "virtual machine"), "on": ("compiled derivatives",),
                         "off": ("virtual machine",)}[args.compiled]
+        if args.hessian_shift is not None:
+            variants = {"both": ("attitude Hessian shift", "exact Hessian"), "on": ("attitude Hessian shift",),
+                        "off": ("exact Hessian",)}[args.hessian_shift]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:

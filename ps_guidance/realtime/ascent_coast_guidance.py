@@ -157,6 +157,12 @@ class AscentCoastGuidanceConfig:
     q_slack_lift : the re-solves start with the q slack at the least value that meets the relaxed q row at the
         starting point (:func:`~.ascent_guidance.lift_q_slacks`; same optimum, fewer iterations in the q bucket,
         session 19). Off in this dataclass; :data:`flight.cases.OURS_COAST_GUIDANCE` turns it on.
+    attitude_hessian_shift : ((phase, w), ...): the boost NLP's warm and recovery IPOPT instances step with
+        w added to the Lagrangian Hessian's diagonal at that phase's quaternion controls
+        (:meth:`~ps_guidance.solve.Solver.shift_warm_hessian`; the same KKT points, other steps). Why: the long
+        q-bucket re-solves start with negative curvature along the near-term segment's attitude, and IPOPT's
+        whole-matrix regularisation then crawls (session 22). Empty in this dataclass;
+        :data:`flight.cases.OURS_COAST_GUIDANCE` sets near 0.1, burn 1 and burn 2 0.03.
     """
 
     near_duration: float = 20.0
@@ -200,6 +206,7 @@ class AscentCoastGuidanceConfig:
     thrust_scale_rate_per_s: float | None = 0.001
     compiled_derivatives: bool = False
     q_slack_lift: bool = False
+    attitude_hessian_shift: tuple = ()
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -388,6 +395,10 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         if config.q_slack_lift:
             for solver in self.solvers.values():
                 lift_q_slacks(solver)
+        if config.attitude_hessian_shift:
+            self.solvers["boost"].shift_warm_hessian({(phase, q): float(weight)
+                                                      for phase, weight in config.attitude_hessian_shift
+                                                      for q in QUATERNION})
         self.mode = "boost"
         self._preflight = preflight
         self._last_coast_solve: float | None = None

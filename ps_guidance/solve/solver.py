@@ -270,6 +270,12 @@ class Solver:
                              "jac_g": shared["jac_g"], "grad_f": shared["grad_f"], **warm_extra})
             self._recovery = ca.nlpsol(f"{tp.problem.name}_recovery", "ipopt", warm_nlp, recovery)
         self._jac_g = shared["jac_g"]
+        # kept to rebuild the warm instances with a shifted Hessian (shift_warm_hessian)
+        self._hess_l = shared["hess_l"]
+        self._warm_nlp = warm_nlp
+        self._warm_casadi = warm
+        self._recovery_casadi = recovery if recovery_options is not None else None
+        self.warm_hessian_shift: dict[tuple[str, str], float] = {}
         if warm_nlp is not tp.nlp:          # the compiled f, g: the slack lift's g too
             self._g_function = lambda x, p, fg=warm_nlp: fg(x, p)[1]
         else:
@@ -299,6 +305,41 @@ class Solver:
         self._slack_lifts.append((layout.path_rows[:, j].copy(), layout.control_index[:, k].copy(),
                                   float(layout.path_scale[j]), float(layout.control_scale[k]),
                                   float(layout.control_shift[k])))
+
+    def shift_warm_hessian(self, shifts: Mapping[tuple[str, str], float]) -> None:
+        """The warm and recovery instances step with the Lagrangian Hessian plus σ·w on the diagonal of each
+        ``(phase, control)``'s NLP variables (scaled; σ is IPOPT's objective factor), w = ``shifts[(phase,
+        control)]``; the cold instance keeps the exact Hessian. Replaces any earlier shift.
+
+        Only the steps change: IPOPT's optimality test uses the exact gradients and constraints, so a solve
+        still stops at a KKT point of the same NLP to its tolerances. Why: a warm start whose attitude
+        duals came from a shifted horizon can have negative curvature along the attitude controls (the
+        ascent's long q-bucket re-solves, session 22: reduced-Hessian eigenvalues down to −0.85, all on the
+        near-term segment's quaternions); IPOPT then adds a large δ·I to every variable, iteration after
+        iteration, and crawls. A fixed small shift on those controls alone keeps the rest of the Newton step."""
+        tp = self.transcribed
+        diagonal = np.zeros(tp.n_variables)
+        for (phase, control), weight in shifts.items():
+            layout = tp.layouts.get(phase)
+            if layout is None or control not in layout.control_names:
+                raise ValueError(f"Hessian shift: phase {phase!r} has no control {control!r}")
+            if not (math.isfinite(weight) and weight >= 0.0):
+                raise ValueError(f"Hessian shift of {phase}.{control} must be finite and >= 0, not {weight!r}")
+            diagonal[layout.control_index[:, layout.control_names.index(control)]] += weight
+        hessian = self._hess_l
+        if np.any(diagonal):
+            x, p = ca.MX.sym("x", tp.n_variables), ca.MX.sym("p", tp.nlp["p"].numel())
+            lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", tp.n_constraints)
+            shift = ca.DM(ca.Sparsity.diag(tp.n_variables), diagonal)
+            hessian = ca.Function("nlp_hess_l_shifted", [x, p, lam_f, lam_g],
+                                  [self._hess_l(x, p, lam_f, lam_g) + lam_f * shift],
+                                  ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        name = tp.problem.name
+        self._warm = ca.nlpsol(f"{name}_warm", "ipopt", self._warm_nlp, dict(self._warm_casadi, hess_lag=hessian))
+        if self._recovery_casadi is not None:
+            self._recovery = ca.nlpsol(f"{name}_recovery", "ipopt", self._warm_nlp,
+                                       dict(self._recovery_casadi, hess_lag=hessian))
+        self.warm_hessian_shift = {key: float(w) for key, w in shifts.items()}
 
     def _lift_slacks(self, x0: np.ndarray) -> np.ndarray:
         """``x0`` with the registered slacks (:meth:`add_slack_lift`) at their least feasible values."""

@@ -128,6 +128,23 @@ def test_the_q_slack_lift_is_registered_on_every_relaxed_phase_and_only_when_ask
     assert not any(solver._slack_lifts for solver in off.solvers.values())
 
 
+def test_the_attitude_hessian_shift_is_on_the_boost_quaternions_only_and_only_when_asked():
+    """``attitude_hessian_shift`` (session 22): the boost NLP's warm and recovery instances step with the shift on
+    the four quaternion controls of each listed phase; the coast and insertion NLPs keep the exact Hessian, and
+    so does everything without the setting. The shipped coast guidance sets near 0.1, burns 1 and 2 0.03."""
+    from ps_guidance.flight.cases import OURS_COAST_GUIDANCE
+    assert dict(OURS_COAST_GUIDANCE.attitude_hessian_shift) == {"near": 0.1, "burn1": 0.03, "burn2": 0.03}
+    on = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig(
+        attitude_hessian_shift=(("near", 0.1), ("burn1", 0.03))))
+    boost = on.solvers["boost"]
+    assert boost.warm_hessian_shift == {**{("near", q): 0.1 for q in ("qx", "qy", "qz", "qw")},
+                                        **{("burn1", q): 0.03 for q in ("qx", "qy", "qz", "qw")}}
+    assert boost._recovery is not None
+    assert on.solvers["coast"].warm_hessian_shift == {} and on.solvers["insertion"].warm_hessian_shift == {}
+    off = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig())
+    assert not any(solver.warm_hessian_shift for solver in off.solvers.values())
+
+
 def test_drag_loss_against_an_independent_integration():
     """``drag_loss`` (Heun, 4 s steps, plain floats) against DOP853 of the same model: drag opposite to the
     air-relative velocity, C_A 0.6, A 61 m^2, stopped where the arc climbs through 250 km. Below the
