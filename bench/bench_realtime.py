@@ -4,7 +4,8 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases            # rea-I..IV, ours-III, ours-IV
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
-        [--air-data on|off|both] [--axial on|off|both] [--hessian-shift on|off|both] [--jobs 2] [--clock thread_cpu]
+        [--air-data on|off|both] [--axial on|off|both] [--hessian-shift on|off|both] [--refinement on|off|both]
+        [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py speed    # ms per iteration, and the --budget-scale
@@ -145,13 +146,23 @@ def without_hessian_shift(case):
     return replace(case, guidance=replace(case.guidance, attitude_hessian_shift=()))
 
 
+def without_minimum_refinement(case):
+    """``case`` (a burn–coast–burn one) whose warm IPOPT instances skip the linear solve's minimum iterative
+    refinement step (``min_refinement_steps 0``; IPOPT still refines when the residual asks for it)."""
+    if not hasattr(case.guidance, "warm_ipopt"):
+        raise ValueError(f"{case.name}: only the burn-coast-burn guidance has warm_ipopt")
+    return replace(case, guidance=replace(case.guidance,
+                                          warm_ipopt=tuple(case.guidance.warm_ipopt) + (("min_refinement_steps", 0),)))
+
+
 VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "with axial estimate": lambda case: case, "without axial estimate": without_axial_estimate,
             "thrust estimate planned": lambda case: case, "nominal thrust planned": without_planned_thrust_scale,
             "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation,
             "compiled derivatives": with_compiled_derivatives,
             "virtual machine": lambda case: with_derivatives(case, "virtual-machine"),
-            "attitude Hessian shift": lambda case: case, "exact Hessian": without_hessian_shift}
+            "attitude Hessian shift": lambda case: case, "exact Hessian": without_hessian_shift,
+            "one refinement step": lambda case: case, "no minimum refinement": without_minimum_refinement}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -497,6 +508,10 @@ def main() -> int:
                         help="dispersed: the boost re-solves step with the attitude Hessian shift (on; the "
                              "ours-*-coast cases' default), with the exact Hessian (off), or both (paired). "
                              "Overrides the other variant options")
+    parser.add_argument("--refinement", choices=("on", "off", "both"), default=None,
+                        help="dispersed: the warm IPOPT instances with IPOPT's minimum of one iterative refinement "
+                             "step per linear solve (on, the default), without it (off: min_refinement_steps 0), or "
+                             "both (paired). Overrides the other variant options")
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
@@ -523,6 +538,9 @@ def main() -> int:
         if args.compiled is not None:
             variants = {"both": ("compiled derivatives", "virtual machine"), "on": ("compiled derivatives",),
                         "off": ("virtual machine",)}[args.compiled]
+        if args.refinement is not None:
+            variants = {"both": ("one refinement step", "no minimum refinement"), "on": ("one refinement step",),
+                        "off": ("no minimum refinement",)}[args.refinement]
         if args.hessian_shift is not None:
             variants = {"both": ("attitude Hessian shift", "exact Hessian"), "on": ("attitude Hessian shift",),
                         "off": ("exact Hessian",)}[args.hessian_shift]
