@@ -138,12 +138,13 @@ def with_continuation(case, tol: float = 0.1):
     return replace(case, engine=replace(case.engine, continuation_violation_tol=tol))
 
 
-def without_hessian_shift(case):
-    """``case`` (a burn–coast–burn one) whose boost re-solves step with the exact Hessian
-    (``AscentCoastGuidanceConfig.attitude_hessian_shift`` empty)."""
+def with_hessian_shift(case):
+    """``case`` (a burn–coast–burn one) whose boost re-solves step with the attitude Hessian shift of session 22
+    (``AscentCoastGuidanceConfig.attitude_hessian_shift`` = :data:`~ps_guidance.flight.cases.ATTITUDE_HESSIAN_SHIFT`)."""
+    from ps_guidance.flight.cases import ATTITUDE_HESSIAN_SHIFT
     if not hasattr(case.guidance, "attitude_hessian_shift"):
         raise ValueError(f"{case.name}: only the burn-coast-burn guidance has the attitude Hessian shift")
-    return replace(case, guidance=replace(case.guidance, attitude_hessian_shift=()))
+    return replace(case, guidance=replace(case.guidance, attitude_hessian_shift=ATTITUDE_HESSIAN_SHIFT))
 
 
 def without_minimum_refinement(case):
@@ -161,7 +162,7 @@ VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "restart from the last plan": lambda case: case, "timed-out iterate continued": with_continuation,
             "compiled derivatives": with_compiled_derivatives,
             "virtual machine": lambda case: with_derivatives(case, "virtual-machine"),
-            "attitude Hessian shift": lambda case: case, "exact Hessian": without_hessian_shift,
+            "exact Hessian": lambda case: case, "attitude Hessian shift": with_hessian_shift,
             "one refinement step": lambda case: case, "no minimum refinement": without_minimum_refinement}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
@@ -505,8 +506,8 @@ def main() -> int:
                              "variant options. speed (always measures the virtual machine, the reference's): 'on' "
                              "or 'both' also flies the compiled derivatives, side by side")
     parser.add_argument("--hessian-shift", choices=("on", "off", "both"), default=None,
-                        help="dispersed: the boost re-solves step with the attitude Hessian shift (on; the "
-                             "ours-*-coast cases' default), with the exact Hessian (off), or both (paired). "
+                        help="dispersed: the boost re-solves step with the exact Hessian (off; the shipped "
+                             "setting), with session 22's attitude Hessian shift (on), or both (paired). "
                              "Overrides the other variant options")
     parser.add_argument("--refinement", choices=("on", "off", "both"), default=None,
                         help="dispersed: the warm IPOPT instances with IPOPT's minimum of one iterative refinement "
@@ -542,7 +543,7 @@ def main() -> int:
             variants = {"both": ("one refinement step", "no minimum refinement"), "on": ("one refinement step",),
                         "off": ("no minimum refinement",)}[args.refinement]
         if args.hessian_shift is not None:
-            variants = {"both": ("attitude Hessian shift", "exact Hessian"), "on": ("attitude Hessian shift",),
+            variants = {"both": ("exact Hessian", "attitude Hessian shift"), "on": ("attitude Hessian shift",),
                         "off": ("exact Hessian",)}[args.hessian_shift]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())

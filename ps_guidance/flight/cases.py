@@ -113,15 +113,20 @@ OURS_AIR_DATA = AirDataSensor(q_sigma=0.01, airspeed_sigma=0.005)
 """The air-data system of our flights (a flush air-data system: q to 1 %, airspeed to 0.5 %, 1-sigma per reading;
 the dispersed flights add a fixed q calibration bias of up to ±1 %). Rea's vehicle has none (Cases I-IV)."""
 
-OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True, q_slack_lift=True,
-                                                attitude_hessian_shift=(("near", 0.1), ("burn1", 0.03), ("burn2", 0.03)))
+OURS_COAST_GUIDANCE = AscentCoastGuidanceConfig(compiled_derivatives=True, q_slack_lift=True)
 """Burn–coast–burn guidance (docs/realtime.md, "Burn–coast–burn guidance"): 8 + 16 points in burn 1, an exact
 Kepler coast, 6 points in burn 2, the same q margin, roll pin and warm IPOPT as :data:`OURS_GUIDANCE`. Its
 derivatives run as compiled C (cached; the first build on a machine compiles for ~2 min): in 20 timed dispersed
 flights the misses fell from 77 to 14 and the emulated median re-plan CPU from 55–72 to 30–41 ms (session 18).
-Its re-solves start with the q slack lifted to the starting point's excess (``q_slack_lift``, session 19), and its
-boost re-solves step with a small shift of the Hessian on the attitude controls (``attitude_hessian_shift``,
-session 22: replayed on 300 dispersed q-bucket starts, median re-solve CPU −16 to −19 %, mean −16 to −38 %)."""
+Its re-solves start with the q slack lifted to the starting point's excess (``q_slack_lift``, session 19). The
+attitude Hessian shift (``attitude_hessian_shift``, :data:`ATTITUDE_HESSIAN_SHIFT`) is not on: replayed it removed
+the pathological boost re-solves, timed it moved the misses only within the scatter, and on the recovery instance
+it can crawl (session 22, docs/realtime.md)."""
+
+ATTITUDE_HESSIAN_SHIFT = (("near", 0.1), ("burn1", 0.03), ("burn2", 0.03))
+"""The attitude Hessian shift replayed and flown in session 22 (``AscentCoastGuidanceConfig.attitude_hessian_shift``;
+``bench_realtime.py dispersed --hessian-shift on|both``): 0.1 on the near segment's quaternions, 0.03 on burns 1
+and 2, on the boost NLP's warm and recovery instances."""
 
 OURS_COAST_ENGINE = replace(OURS_ENGINE, wind_factor_forgetting=0.9, wind_factor_trend=True,
                             axial_estimate_after_publish=True)

@@ -161,8 +161,11 @@ class AscentCoastGuidanceConfig:
         w added to the Lagrangian Hessian's diagonal at that phase's quaternion controls
         (:meth:`~ps_guidance.solve.Solver.shift_warm_hessian`; the same KKT points, other steps). Why: the long
         q-bucket re-solves start with negative curvature along the near-term segment's attitude, and IPOPT's
-        whole-matrix regularisation then crawls (session 22). Empty in this dataclass;
-        :data:`flight.cases.OURS_COAST_GUIDANCE` sets near 0.1, burn 1 and burn 2 0.03.
+        whole-matrix regularisation then crawls (session 22). Empty here and in
+        :data:`flight.cases.OURS_COAST_GUIDANCE`; :data:`flight.cases.ATTITUDE_HESSIAN_SHIFT` holds the weights
+        flown in session 22 (near 0.1, burns 1 and 2 0.03): in replays they removed the pathological re-solves,
+        timed they moved the misses only within the scatter, and the recovery instance, started from a
+        one-iteration iterate, crawled with them (274 iterations against 6).
     """
 
     near_duration: float = 20.0

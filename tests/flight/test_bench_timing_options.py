@@ -50,17 +50,18 @@ def test_emulated_timing_targets_are_judged_on_scaled_times_and_say_so(bench):
 
 
 def test_the_paired_variants_change_only_what_they_name(bench):
-    """``--hessian-shift off`` empties the attitude Hessian shift; ``--refinement off`` adds min_refinement_steps 0
-    to the warm IPOPT options; the shipped variant of each pair is the case itself (session 22)."""
+    """``--hessian-shift on`` sets session 22's attitude Hessian shift; ``--refinement off`` adds
+    min_refinement_steps 0 to the warm IPOPT options; the shipped variant of each pair is the case itself."""
+    from ps_guidance.flight.cases import ATTITUDE_HESSIAN_SHIFT
     case = case_named("ours-IV-coast-dispersed", 3)
-    assert bench.VARIANTS["attitude Hessian shift"](case) is case
+    assert bench.VARIANTS["exact Hessian"](case) is case
     assert bench.VARIANTS["one refinement step"](case) is case
-    exact = bench.VARIANTS["exact Hessian"](case)
-    assert exact.guidance.attitude_hessian_shift == () and case.guidance.attitude_hessian_shift
-    assert replace(exact.guidance, attitude_hessian_shift=case.guidance.attitude_hessian_shift) == case.guidance
+    shifted = bench.VARIANTS["attitude Hessian shift"](case)
+    assert shifted.guidance.attitude_hessian_shift == ATTITUDE_HESSIAN_SHIFT and not case.guidance.attitude_hessian_shift
+    assert replace(shifted.guidance, attitude_hessian_shift=()) == case.guidance
     plain = bench.VARIANTS["no minimum refinement"](case)
     assert dict(plain.guidance.warm_ipopt) == {**dict(case.guidance.warm_ipopt), "min_refinement_steps": 0}
     assert replace(plain.guidance, warm_ipopt=case.guidance.warm_ipopt) == case.guidance
     single_phase = case_named("ours-IV")
     with pytest.raises(ValueError, match="burn-coast-burn"):
-        bench.VARIANTS["exact Hessian"](single_phase)
+        bench.VARIANTS["attitude Hessian shift"](single_phase)

@@ -131,9 +131,10 @@ def test_the_q_slack_lift_is_registered_on_every_relaxed_phase_and_only_when_ask
 def test_the_attitude_hessian_shift_is_on_the_boost_quaternions_only_and_only_when_asked():
     """``attitude_hessian_shift`` (session 22): the boost NLP's warm and recovery instances step with the shift on
     the four quaternion controls of each listed phase; the coast and insertion NLPs keep the exact Hessian, and
-    so does everything without the setting. The shipped coast guidance sets near 0.1, burns 1 and 2 0.03."""
-    from ps_guidance.flight.cases import OURS_COAST_GUIDANCE
-    assert dict(OURS_COAST_GUIDANCE.attitude_hessian_shift) == {"near": 0.1, "burn1": 0.03, "burn2": 0.03}
+    so does everything without the setting. The shipped coast guidance leaves it off (session 22)."""
+    from ps_guidance.flight.cases import ATTITUDE_HESSIAN_SHIFT, OURS_COAST_GUIDANCE
+    assert OURS_COAST_GUIDANCE.attitude_hessian_shift == ()
+    assert dict(ATTITUDE_HESSIAN_SHIFT) == {"near": 0.1, "burn1": 0.03, "burn2": 0.03}
     on = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig(
         attitude_hessian_shift=(("near", 0.1), ("burn1", 0.03))))
     boost = on.solvers["boost"]
