@@ -468,6 +468,36 @@ def _primal_only(solution):
     return Guess(guess.mesh, phases, dict(solution.static_parameters), None)
 
 
+# The paired-variant options of ``dispersed``: (flag, the variant "on" flies, the one "off" flies, which of them
+# is shipped, help). "both" flies the shipped one first, then the other; a later option in this table overrides
+# an earlier one.
+PAIRED_OPTIONS = (
+    ("--axial", "with axial estimate", "without axial estimate", "on",
+     "dispersed: fly with the in-flight axial-force estimate (on, the default), without, or "
+     "both (paired); with air data. Overrides --air-data"),
+    ("--thrust-plan", "thrust estimate planned", "nominal thrust planned", "on",
+     "dispersed, burn-coast-burn bases: the NLPs plan with the thrust estimate (on, the "
+     "default), with the nominal thrust, or both (paired). Overrides --air-data and --axial"),
+    ("--continuation", "timed-out iterate continued", "restart from the last plan", "off",
+     "dispersed: after a timed-out re-solve, the next one starts from its iterate (on; "
+     "EngineConfig.continuation_violation_tol 0.1), from the last good plan (off, the "
+     "default), or both (paired). Overrides the other variant options"),
+    ("--compiled", "compiled derivatives", "virtual machine", "on",
+     "dispersed: the guidance NLPs' derivatives compiled to C (on; the ours-*-coast cases' "
+     "default), in CasADi's virtual machine (off), or both (paired). Overrides the other "
+     "variant options. speed (always measures the virtual machine, the reference's): 'on' "
+     "or 'both' also flies the compiled derivatives, side by side"),
+    ("--refinement", "one refinement step", "no minimum refinement", "on",
+     "dispersed: the warm IPOPT instances with IPOPT's minimum of one iterative refinement "
+     "step per linear solve (on, the default), without it (off: min_refinement_steps 0), or "
+     "both (paired). Overrides the other variant options"),
+    ("--hessian-shift", "attitude Hessian shift", "exact Hessian", "off",
+     "dispersed: the boost re-solves step with the exact Hessian (off; the shipped "
+     "setting), with session 22's attitude Hessian shift (on), or both (paired). "
+     "Overrides the other variant options"),
+)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("what", choices=("cases", "dispersed", "period", "resolve", "speed", "overhead"))
@@ -490,29 +520,8 @@ def main() -> int:
     parser.add_argument("--air-data", choices=("on", "off", "both"), default="on",
                         help="dispersed: fly with the vehicle's air data (guidance estimates the air), without, or "
                              "both (each seed twice, paired deltas printed)")
-    parser.add_argument("--axial", choices=("on", "off", "both"), default=None,
-                        help="dispersed: fly with the in-flight axial-force estimate (on, the default), without, or "
-                             "both (paired); with air data. Overrides --air-data")
-    parser.add_argument("--thrust-plan", choices=("on", "off", "both"), default=None,
-                        help="dispersed, burn-coast-burn bases: the NLPs plan with the thrust estimate (on, the "
-                             "default), with the nominal thrust, or both (paired). Overrides --air-data and --axial")
-    parser.add_argument("--continuation", choices=("on", "off", "both"), default=None,
-                        help="dispersed: after a timed-out re-solve, the next one starts from its iterate (on; "
-                             "EngineConfig.continuation_violation_tol 0.1), from the last good plan (off, the "
-                             "default), or both (paired). Overrides the other variant options")
-    parser.add_argument("--compiled", choices=("on", "off", "both"), default=None,
-                        help="dispersed: the guidance NLPs' derivatives compiled to C (on; the ours-*-coast cases' "
-                             "default), in CasADi's virtual machine (off), or both (paired). Overrides the other "
-                             "variant options. speed (always measures the virtual machine, the reference's): 'on' "
-                             "or 'both' also flies the compiled derivatives, side by side")
-    parser.add_argument("--hessian-shift", choices=("on", "off", "both"), default=None,
-                        help="dispersed: the boost re-solves step with the exact Hessian (off; the shipped "
-                             "setting), with session 22's attitude Hessian shift (on), or both (paired). "
-                             "Overrides the other variant options")
-    parser.add_argument("--refinement", choices=("on", "off", "both"), default=None,
-                        help="dispersed: the warm IPOPT instances with IPOPT's minimum of one iterative refinement "
-                             "step per linear solve (on, the default), without it (off: min_refinement_steps 0), or "
-                             "both (paired). Overrides the other variant options")
+    for flag, _, _, _, text in PAIRED_OPTIONS:
+        parser.add_argument(flag, choices=("on", "off", "both"), default=None, help=text)
     args = parser.parse_args()
     print(load(), "deadline clock", args.clock, "budget scale", args.budget_scale)
     if args.what == "speed":
@@ -527,24 +536,11 @@ def main() -> int:
         seeds = list(range(args.seed0, args.seed0 + args.runs))
         variants = ("with air data", "without") if args.air_data == "both" else \
             (("with air data",) if args.air_data == "on" else ("without",))
-        if args.axial is not None:
-            variants = {"both": ("with axial estimate", "without axial estimate"), "on": ("with axial estimate",),
-                        "off": ("without axial estimate",)}[args.axial]
-        if args.thrust_plan is not None:
-            variants = {"both": ("thrust estimate planned", "nominal thrust planned"),
-                        "on": ("thrust estimate planned",), "off": ("nominal thrust planned",)}[args.thrust_plan]
-        if args.continuation is not None:
-            variants = {"both": ("restart from the last plan", "timed-out iterate continued"),
-                        "on": ("timed-out iterate continued",), "off": ("restart from the last plan",)}[args.continuation]
-        if args.compiled is not None:
-            variants = {"both": ("compiled derivatives", "virtual machine"), "on": ("compiled derivatives",),
-                        "off": ("virtual machine",)}[args.compiled]
-        if args.refinement is not None:
-            variants = {"both": ("one refinement step", "no minimum refinement"), "on": ("one refinement step",),
-                        "off": ("no minimum refinement",)}[args.refinement]
-        if args.hessian_shift is not None:
-            variants = {"both": ("exact Hessian", "attitude Hessian shift"), "on": ("attitude Hessian shift",),
-                        "off": ("exact Hessian",)}[args.hessian_shift]
+        for flag, on, off, shipped, _ in PAIRED_OPTIONS:
+            choice = getattr(args, flag[2:].replace("-", "_"))
+            if choice is not None:
+                both = (on, off) if shipped == "on" else (off, on)
+                variants = {"both": both, "on": (on,), "off": (off,)}[choice]
         dispersed(args.base, seeds, args.clock, args.jobs, variants, args.budget_scale)
         print(load())
     else:
