@@ -124,7 +124,6 @@ class _LimitCallback(ca.Callback):
         self.deadline: float | None = None
         self.soft_deadline: float | None = None
         self.feasibility_tol = 0.0
-        self.bounds = None
         self.calls = 0
         self.stop_reason: SolveStatus | None = None
         self.last_violation = math.nan
@@ -159,7 +158,6 @@ class _LimitCallback(ca.Callback):
         self.deadline = None if max_wall_time is None else now + max_wall_time
         self.soft_deadline = None if feasible_after is None else now + feasible_after
         self.feasibility_tol = feasibility_tol
-        self.bounds = bounds
         self._bound_vectors = None if bounds is None else (
             ca.DM(np.concatenate([bounds[0], bounds[2]])), ca.DM(np.concatenate([bounds[1], bounds[3]])))
         self.calls = 0
