@@ -5,6 +5,7 @@ I-IV next to ours, and a dispersed sweep.
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py cases --cases ours-III-coast ours-IV-coast --clock thread_cpu
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py dispersed --runs 20 [--base ours-IV-coast-dispersed]
         [--air-data on|off|both] [--axial on|off|both] [--hessian-shift on|off|both] [--refinement on|off|both]
+        [--thrust-direction on|off|both]
         [--jobs 2] [--clock thread_cpu]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py period --periods 1 0.5 0.25 [--period-case ours-IV-coast]
     OPENBLAS_NUM_THREADS=1 python bench/bench_realtime.py resolve --points 20 30 40 --repeat 7
@@ -147,6 +148,14 @@ def with_hessian_shift(case):
     return replace(case, guidance=replace(case.guidance, attitude_hessian_shift=ATTITUDE_HESSIAN_SHIFT))
 
 
+def with_thrust_direction(case):
+    """``case`` (a burn–coast–burn one) whose NLPs fly the thrust direction u instead of the quaternion
+    (``AscentCoastGuidanceConfig.attitude = "thrust-direction"``; the commands are the same quaternions)."""
+    if not hasattr(case.guidance, "attitude"):
+        raise ValueError(f"{case.name}: only the burn-coast-burn guidance has the attitude choice")
+    return replace(case, guidance=replace(case.guidance, attitude="thrust-direction"))
+
+
 def without_minimum_refinement(case):
     """``case`` (a burn–coast–burn one) whose warm IPOPT instances skip the linear solve's minimum iterative
     refinement step (``min_refinement_steps 0``; IPOPT still refines when the residual asks for it)."""
@@ -163,7 +172,8 @@ VARIANTS = {"with air data": lambda case: case, "without": without_air_data,
             "compiled derivatives": with_compiled_derivatives,
             "virtual machine": lambda case: with_derivatives(case, "virtual-machine"),
             "exact Hessian": lambda case: case, "attitude Hessian shift": with_hessian_shift,
-            "one refinement step": lambda case: case, "no minimum refinement": without_minimum_refinement}
+            "one refinement step": lambda case: case, "no minimum refinement": without_minimum_refinement,
+            "quaternion attitude": lambda case: case, "thrust-direction attitude": with_thrust_direction}
 """The dispersed sweep's variants: name -> how the case is changed (the first of each pair is the shipped one)."""
 
 
@@ -494,6 +504,10 @@ PAIRED_OPTIONS = (
     ("--hessian-shift", "attitude Hessian shift", "exact Hessian", "off",
      "dispersed: the boost re-solves step with the exact Hessian (off; the shipped "
      "setting), with session 22's attitude Hessian shift (on), or both (paired). "
+     "Overrides the other variant options"),
+    ("--thrust-direction", "thrust-direction attitude", "quaternion attitude", "off",
+     "dispersed: the NLPs' attitude controls are the quaternion (off; the shipped setting), "
+     "the thrust direction u with the roll from the launch plane (on), or both (paired). "
      "Overrides the other variant options"),
 )
 

@@ -11,11 +11,12 @@ from .airdata import (AIR_DATA_AIRSPEED, AIR_DATA_DYNAMIC_PRESSURE, AIR_DATA_REA
                       local_east_north_up, mach_number, relative_velocity)
 from .atmosphere import (AtmosphereState, DensityScaledAtmosphere, ExponentialAtmosphere, SmoothAtmosphere,
                          UsStandardAtmosphere1976)
-from .attitude import (body_to_inertial_components, body_x_axis_components, euler_zyx_from_matrix,
+from .attitude import (BodyAxes, body_to_inertial_components, body_x_axis_components, euler_zyx_from_matrix,
                        euler_zyx_from_quaternion, inertial_to_body_components, matrix_from_euler_zyx,
                        quaternion_from_euler_zyx, quaternion_from_matrix, quaternion_norm_squared,
                        ros_from_thesis, rotation_matrix, rotation_matrix_components, thesis_from_ros,
-                       thesis_matrix, thesis_quaternion_from_matrix)
+                       thesis_matrix, thesis_quaternion_from_matrix, thrust_direction_axes,
+                       quaternions_from_thrust_directions)
 from .constants import EARTH_REA, EARTH_REA_NON_ROTATING, STANDARD_GRAVITY, Planet
 from .eom import (FlightQuantities, TranslationalRates, flight_quantities, sensed_acceleration_g,
                   sensed_acceleration_squared, translational_dynamics)
@@ -34,7 +35,7 @@ from .vehicles import (REA_SINGLE_STAGE_GUIDANCE, REA_SINGLE_STAGE_VEHICLE, REA_
 __all__ = [
     "AIR_DATA_AIRSPEED", "AIR_DATA_DYNAMIC_PRESSURE", "AIR_DATA_READINGS", "AirDataSensor", "AeroTable",
     "AxialCorrectedAerodynamics", "MachBasis",
-    "AerodynamicAngles", "AltitudeWindProfile", "AscentMission", "AtmosphereState", "Dispersions",
+    "AerodynamicAngles", "AltitudeWindProfile", "BodyAxes", "AscentMission", "AtmosphereState", "Dispersions",
     "EARTH_REA", "EARTH_REA_NON_ROTATING", "Engine", "ExponentialAtmosphere", "FlightQuantities",
     "GODDARD_SINGLE_STAGE", "GODDARD_TWO_STAGE", "GoddardRocket", "GoddardStage", "InitialState", "LaunchSite",
     "LaunchVehicle", "NO_DISPERSIONS", "OrbitTarget", "OrbitalElements", "PathLimits", "Planet",
@@ -53,4 +54,5 @@ __all__ = [
     "sensed_acceleration_squared", "terminal_constraint_residuals", "thesis_from_ros", "thesis_matrix",
     "thesis_quaternion_from_matrix", "thrust_vector", "translational_dynamics", "trim_burn_mass_fraction",
     "truth_dynamics",
+    "thrust_direction_axes", "quaternions_from_thrust_directions",
 ]

@@ -33,7 +33,11 @@ numpy arrays of shape (4,) or (n, 4).
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+
+from ._ops import ops_for
 
 # ----------------------------------------------------------------------------------------------------------
 # Generic component forms (numpy / CasADi)
@@ -85,6 +89,51 @@ def body_x_axis_components(qx, qy, qz, qw):
 def quaternion_norm_squared(qx, qy, qz, qw):
     """|q|^2; the NLP path constraint |q|^2 = 1 (Rea eq. 6.20)."""
     return qx * qx + qy * qy + qz * qz + qw * qw
+
+
+class BodyAxes(NamedTuple):
+    """A body frame given by its axes in inertial components (the columns of the body -> inertial matrix),
+    each a 3-tuple of floats, numpy arrays or CasADi expressions: what the force model needs of an attitude
+    when the NLP's controls are a thrust direction instead of a quaternion (:func:`thrust_direction_axes`)."""
+
+    x: tuple
+    y: tuple
+    z: tuple
+
+    def to_inertial(self, vx, vy, vz):
+        """v_I = R v_B."""
+        return tuple(self.x[k] * vx + self.y[k] * vy + self.z[k] * vz for k in range(3))
+
+    def to_body(self, vx, vy, vz):
+        """v_B = R^T v_I."""
+        return tuple(a[0] * vx + a[1] * vy + a[2] * vz for a in (self.x, self.y, self.z))
+
+
+def thrust_direction_axes(ux, uy, uz, normal, ops=None) -> BodyAxes:
+    """The body frame of a thrust direction u (unit, inertial) with the roll convention of the launch plane
+    of unit normal n: X = u, Z = n × u / |n × u| (body +Z in the plane, east at lift-off), Y = Z × X (= -n
+    when u lies in the plane). The same frame as a quaternion with ``fix_roll``'s row n·Z = 0, without its
+    180° twin (Z reversed). Generic components (``ops``: the sqrt of floats, numpy or CasADi); u must not be
+    parallel to n (a thrust out of the launch plane by 90°)."""
+    nx, ny, nz = (float(c) for c in normal)
+    zx, zy, zz = ny * uz - nz * uy, nz * ux - nx * uz, nx * uy - ny * ux
+    ops = ops or ops_for(ux, uy, uz)
+    inv = 1.0 / ops.sqrt(zx * zx + zy * zy + zz * zz)
+    zx, zy, zz = zx * inv, zy * inv, zz * inv
+    return BodyAxes((ux, uy, uz), (zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux), (zx, zy, zz))
+
+
+def quaternions_from_thrust_directions(u, normal) -> np.ndarray:
+    """(n, 4) unit (x, y, z, w) quaternions of the frames :func:`thrust_direction_axes` of the rows of ``u``
+    (normalised first), signs continuous from row to row (q·q_prev ≥ 0)."""
+    u = np.atleast_2d(np.asarray(u, dtype=float))
+    u = u / np.linalg.norm(u, axis=1, keepdims=True)
+    axes = thrust_direction_axes(u[:, 0], u[:, 1], u[:, 2], normal)
+    matrices = np.stack([np.column_stack(axes.x), np.column_stack(axes.y), np.column_stack(axes.z)], axis=-1)
+    q = quaternion_from_matrix(matrices)
+    # consecutive signs: the frames are continuous in u, the matrix branch's w >= 0 is not
+    signs = np.cumprod(np.r_[1.0, np.where(np.einsum("ij,ij->i", q[1:], q[:-1]) < 0.0, -1.0, 1.0)])
+    return q * signs[:, None]
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -10,7 +10,8 @@ and CasADi symbols (the guidance NLP and any vectorised post-processing use this
     a_sensed = (T_I + A_I) / m           (6.22 in the form Rea finally used, Ch. 8.5.1)
 
 States: R = (R_x, R_y, R_z) [m], V = (V_x, V_y, V_z) [m/s] planet-centred inertial, m [kg]. Controls: thrust
-magnitude T [N] and the ROS (x, y, z, w) body -> inertial quaternion (Rea's (q1..q4) = (-x, -y, -z, w)).
+magnitude T [N] and the ROS (x, y, z, w) body -> inertial quaternion (Rea's (q1..q4) = (-x, -y, -z, w)), or
+[ours] the body axes themselves (:class:`~.attitude.BodyAxes`, e.g. the frame of a thrust-direction control).
 Vectors are passed as 3-tuples of components (each a float, a numpy array or a CasADi expression, e.g.
 the 1 x N row of one state over all LGL nodes) — the componentwise form in which Rea writes Ch. 6.
 
@@ -25,7 +26,7 @@ from typing import NamedTuple
 
 from ._ops import ops_for
 from .airdata import body_relative_velocity, dynamic_pressure, relative_velocity
-from .attitude import body_to_inertial_components
+from .attitude import BodyAxes, body_to_inertial_components
 from .constants import STANDARD_GRAVITY, Planet
 from .gravity import gravity_acceleration
 from .propulsion import thrust_vector
@@ -58,15 +59,21 @@ class FlightQuantities(NamedTuple):
 
 def flight_quantities(position, velocity, mass, thrust, quaternion, *, planet: Planet, atmosphere, aerodynamics,
                       wind=(0.0, 0.0, 0.0), ops=None) -> FlightQuantities:
-    """Evaluate the Ch. 6 force model at one state/control (or elementwise over many)."""
+    """Evaluate the Ch. 6 force model at one state/control (or elementwise over many); ``quaternion``: the
+    (x, y, z, w) attitude or a :class:`~.attitude.BodyAxes`."""
     rx, ry, rz = position
     vx, vy, vz = velocity
-    qx, qy, qz, qw = quaternion
-    ops = ops or ops_for(rx, ry, rz, vx, vy, vz, mass, thrust, qx, qy, qz, qw)
+    axes = quaternion if isinstance(quaternion, BodyAxes) else None
+    attitude = (*axes.x, *axes.y, *axes.z) if axes is not None else tuple(quaternion)
+    ops = ops or ops_for(rx, ry, rz, vx, vy, vz, mass, thrust, *attitude)
     radius = ops.sqrt(rx * rx + ry * ry + rz * rz)
     altitude = radius - planet.radius
     vrel = relative_velocity(rx, ry, rz, vx, vy, vz, planet.rotation_rate, wind)
-    vb = body_relative_velocity(qx, qy, qz, qw, *vrel)
+    if axes is None:
+        qx, qy, qz, qw = quaternion
+        vb = body_relative_velocity(qx, qy, qz, qw, *vrel)
+    else:
+        vb = axes.to_body(*vrel)
     density = atmosphere.density(altitude)
     q_dyn = dynamic_pressure(density, *vrel)
     mach = None
@@ -74,8 +81,13 @@ def flight_quantities(position, velocity, mass, thrust, quaternion, *, planet: P
         mach = ops.sqrt(vrel[0] * vrel[0] + vrel[1] * vrel[1] + vrel[2] * vrel[2]) / atmosphere.speed_of_sound(altitude)
     cb = aerodynamics.body_coefficients(*vb, mach, ops=ops)
     force_scale = q_dyn * aerodynamics.reference_area
-    aero = body_to_inertial_components(qx, qy, qz, qw, force_scale * cb[0], force_scale * cb[1], force_scale * cb[2])
-    thrust_i = thrust_vector(thrust, qx, qy, qz, qw)
+    if axes is None:
+        aero = body_to_inertial_components(qx, qy, qz, qw, force_scale * cb[0], force_scale * cb[1],
+                                           force_scale * cb[2])
+        thrust_i = thrust_vector(thrust, qx, qy, qz, qw)
+    else:
+        aero = axes.to_inertial(force_scale * cb[0], force_scale * cb[1], force_scale * cb[2])
+        thrust_i = tuple(thrust * c for c in axes.x)
     g = gravity_acceleration(rx, ry, rz, planet.mu, ops=ops)
     sensed = tuple((thrust_i[k] + aero[k]) / mass for k in range(3))
     return FlightQuantities(altitude, density, vrel, vb, mach, q_dyn, thrust_i, aero, g, sensed)

@@ -210,6 +210,7 @@ class AscentCoastGuidanceConfig:
     compiled_derivatives: bool = False
     q_slack_lift: bool = False
     attitude_hessian_shift: tuple = ()
+    attitude: str = "quaternion"
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -286,6 +287,7 @@ def build_guidance_problem(mission: AscentMission, config: AscentCoastGuidanceCo
                          axial_correction_parameters=(AXIAL_CORRECTION if atmospheric and config.axial_correction
                                                       else None),
                          thrust_scale_parameter=THRUST_SCALE if config.plan_thrust_scale else None,
+                         attitude=config.attitude,
                          min_thrust_acceleration=(floor if name != "burn2" else
                                                   config.burn2_min_thrust_acceleration_g * STANDARD_GRAVITY))
         problem.phases[-1].add_monotonic_constraint("m", "decreasing")
@@ -377,7 +379,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
     def __init__(self, mission: AscentMission, config: AscentCoastGuidanceConfig = AscentCoastGuidanceConfig(), *,
                  warm_options: WarmStartOptions | None = None, solver_options: SolverOptions | None = None,
                  preflight: Solution | None = None):
-        super().__init__(mission, config.aero, config.q_limit_fraction, config.density_scale)
+        super().__init__(mission, config.aero, config.q_limit_fraction, config.density_scale, config.attitude)
         self.config = config
         self.axial_correction = config.axial_correction
         self.relaxed = config.q_relaxation_weight > 0.0
@@ -401,7 +403,7 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         if config.attitude_hessian_shift:
             self.solvers["boost"].shift_warm_hessian({(phase, q): float(weight)
                                                       for phase, weight in config.attitude_hessian_shift
-                                                      for q in QUATERNION})
+                                                      for q in self.attitude_controls})
         self.mode = "boost"
         self._preflight = preflight
         self._last_coast_solve: float | None = None
@@ -640,13 +642,12 @@ class AscentCoastGuidanceProblem(AscentFlightAdapter):
         cutoff, ignition, tf = plan.phase("burn1").tf, plan.phase("burn2").t0, plan.phase("burn2").tf
         near_end = min(self.config.near_duration, self.config.near_fraction_cap * cutoff)
         times = {"near": (0.0, near_end), "burn1": (near_end, cutoff), "burn2": (ignition, tf)}
-        guess = shifted_guess(plan, self.solver.transcribed.mesh, times, self._names())
-        phases = {}
-        for name, pg in guess.phases.items():
-            q = np.vstack([pg.controls[c] for c in QUATERNION])
-            q = q / np.linalg.norm(q, axis=0)
-            phases[name] = PhaseGuess(pg.t0, pg.tf, pg.states, dict(pg.controls, **{c: q[i] for i, c in
-                                                                                   enumerate(QUATERNION)}), None)
+        # the offline plan flies quaternions: read them, then convert (attitude_guess)
+        names = {n: (st, tuple(c for c in co if c not in self.attitude_controls) + QUATERNION)
+                 for n, (st, co) in self._names().items()}
+        guess = shifted_guess(plan, self.solver.transcribed.mesh, times, names)
+        phases = {name: PhaseGuess(pg.t0, pg.tf, pg.states, self.attitude_guess(pg.controls), None)
+                  for name, pg in guess.phases.items()}
         x = self._cutoff_state(phases["burn1"])
         r, v = self._arc_start(x, self.drag_loss(x))
         delta_e = eccentric_anomaly_change(r, v, ignition - cutoff, self.mission.vehicle.planet.mu)

@@ -30,13 +30,14 @@ import numpy as np
 
 from ps_guidance.models import (STANDARD_GRAVITY, AxialCorrectedAerodynamics, DensityScaledAtmosphere, MachBasis, UsStandardAtmosphere1976,
                                 body_to_inertial_components, launch_initial_state, quaternion_norm_squared,
-                                sensed_acceleration_squared, truth_dynamics)
+                                quaternions_from_thrust_directions, sensed_acceleration_squared,
+                                thrust_direction_axes, truth_dynamics)
 from ps_guidance.models.attitude import multiply, normalize, rotate
 from ps_guidance.models.vehicles import AscentMission
 from ps_guidance.ocp import Free, Phase, Problem
 from ps_guidance.problems.rea.ascent_model import (V_UNIT, NlpExtras, add_orbit_insertion, add_roll_constraint,
                                                    aero_model, apply_extras, ascent_flight_quantities, ascent_rates,
-                                                   smooth_atmosphere)
+                                                   orbit_plane_axes, smooth_atmosphere)
 from ps_guidance.solve import Guess, Solution, Solver, SolverOptions, WarmStartOptions
 from ps_guidance.transcription import Mesh, PhaseMesh, TranscriptionOptions, transcribe
 
@@ -46,6 +47,11 @@ from .types import MeasuredState
 
 STATES = ("rx", "ry", "rz", "vx", "vy", "vz", "m")
 COMMAND_CONTROLS = ("T", "qx", "qy", "qz", "qw")
+THRUST_DIRECTION = ("ux", "uy", "uz")
+"""The attitude controls of ``attitude="thrust-direction"`` NLPs: the unit thrust direction (body +X) in inertial
+components; the body frame and the commanded quaternion follow from it and the launch plane
+(:func:`~ps_guidance.models.thrust_direction_axes`)."""
+ATTITUDES = ("quaternion", "thrust-direction")
 SLACK = "q_slack"
 RELAXED_Q_ROW = "max dynamic pressure (relaxed by the slack)"
 AIR_DENSITY = "air_density_scale"
@@ -180,7 +186,7 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                      density_scale: float = 1.0, air_parameter: str | None = None,
                      q_factor_parameter: str | None = None,
                      axial_correction_parameters: tuple[str, ...] | None = None,
-                     thrust_scale_parameter: str | None = None) -> Phase:
+                     thrust_scale_parameter: str | None = None, attitude: str = "quaternion") -> Phase:
     """One LGL phase of the guidance NLP: R, V, m; T and the quaternion (plus the q slack when
     ``q_relaxation_weight`` > 0); the Ch. 6 dynamics; |q|² = 1, |a| ≤ 4 g, q ≤ ``q_max`` (None: no q row, a
     vacuum burn); ``fixed_start``: the first node's default values are the lift-off state (the engine fixes
@@ -192,7 +198,19 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     ``q_factor_parameter``: the q row's q is multiplied by this runtime parameter (the wind's present effect);
     ``axial_correction_parameters``: the axial force coefficient is raised by δC_A(M) = Σ p[name_k] φ_k(M)
     (:data:`AXIAL_BASIS`; the in-flight aerodynamic estimate); ``thrust_scale_parameter``: the engine delivers
-    p[name] × the commanded thrust (dynamics, mass flow and the 4 g row; :data:`THRUST_SCALE`)."""
+    p[name] × the commanded thrust (dynamics, mass flow and the 4 g row; :data:`THRUST_SCALE`).
+
+    ``attitude`` [ours]: "quaternion" (Rea: four components, |q|² = 1, and ``fix_roll``'s row) or
+    "thrust-direction": three components u = body +X (:data:`THRUST_DIRECTION`), |u|² = 1, the body frame
+    :func:`~ps_guidance.models.thrust_direction_axes` (body +Z in the launch plane: the frame ``fix_roll``
+    pins, so the same model; ``fix_roll`` has nothing left to pin). Why: the thrust is linear in u, while
+    R(q)e_x is quadratic in q with an indefinite Hessian, and the warm re-solves whose Lagrangian Hessian
+    had negative curvature all had it on the near segment's quaternions (session 22); in u the attitude block
+    of ∇²L is 2λ·I from the unit row plus the aerodynamic terms."""
+    if attitude not in ATTITUDES:
+        raise ValueError(f"attitude must be one of {ATTITUDES}, not {attitude!r}")
+    direction = attitude == "thrust-direction"
+    normal = orbit_plane_axes(mission)[2]
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     planned_air, model_aero = smooth_atmosphere(density_scale), aero_model(aero)
     m0, t_max, v_exit = vehicle.initial_mass, vehicle.max_thrust, vehicle.exhaust_velocity
@@ -210,9 +228,10 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     phase.add_state("m", units="kg", lower=m_low, upper=m_high, initial=m_high if fixed_start else None,
                     scale=m0, description="mass")
     phase.add_control("T", units="N", lower=0.0, upper=t_max, scale=t_max, description="thrust along body +X")
-    for c in ("qx", "qy", "qz", "qw"):
+    for c in THRUST_DIRECTION if direction else ("qx", "qy", "qz", "qw"):
         phase.add_control(c, units="-", lower=-1.0, upper=1.0, scale=1.0,
-                          description="Hamilton body→inertial quaternion (ROS order)")
+                          description=("thrust direction (body +X), inertial" if direction else
+                                       "Hamilton body→inertial quaternion (ROS order)"))
     if relax:
         phase.add_control(SLACK, units="Pa", lower=0.0, upper=q_max, scale=0.01 * q_max, guess=0.0,
                           description="dynamic-pressure relaxation (exact L1 penalty)")
@@ -228,21 +247,29 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     def _delivered(u, p):
         return u if thrust_scale_parameter is None else _DeliveredThrust(u, p[thrust_scale_parameter])
 
+    def _axes(u):
+        return thrust_direction_axes(u.ux, u.uy, u.uz, normal) if direction else None
+
     def _fq(x, u, p):
         return ascent_flight_quantities(x, _delivered(u, p), planet=planet, atmosphere=_air(p),
-                                        aerodynamics=_aero(p))
+                                        aerodynamics=_aero(p), attitude=_axes(u))
 
     def _q_limited(x, u, p):
         q = _fq(x, u, p).dynamic_pressure
         return q if q_factor_parameter is None else q * p[q_factor_parameter]
 
     phase.dynamics(lambda t, x, u, p: ascent_rates(x, _delivered(u, p), planet=planet, atmosphere=_air(p),
-                                                   aerodynamics=_aero(p), exhaust_velocity=v_exit))
+                                                   aerodynamics=_aero(p), exhaust_velocity=v_exit,
+                                                   attitude=_axes(u)))
 
-    phase.add_path_constraint("unit quaternion |q|^2 = 1",
-                              lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
-                              lower=1.0, upper=1.0)
-    if fix_roll:
+    if direction:
+        phase.add_path_constraint("unit thrust direction |u|^2 = 1",
+                                  lambda t, x, u, p: u.ux * u.ux + u.uy * u.uy + u.uz * u.uz, lower=1.0, upper=1.0)
+    else:
+        phase.add_path_constraint("unit quaternion |q|^2 = 1",
+                                  lambda t, x, u, p: quaternion_norm_squared(u.qx, u.qy, u.qz, u.qw),
+                                  lower=1.0, upper=1.0)
+    if fix_roll and not direction:
         add_roll_constraint(phase, mission)
     if min_thrust_acceleration > 0.0:
         phase.add_path_constraint("burn: thrust acceleration T/m >= a_min",
@@ -266,7 +293,8 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
                               upper=a_max ** 2, units="m^2/s^4")
     if coast_attitude_weight > 0.0:
         def _coast_term(t, x, u, p):
-            bx, by, bz = body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 1.0, 0.0, 0.0)
+            bx, by, bz = ((u.ux, u.uy, u.uz) if direction else
+                          body_to_inertial_components(u.qx, u.qy, u.qz, u.qw, 1.0, 0.0, 0.0))
             speed = (x.vx * x.vx + x.vy * x.vy + x.vz * x.vz) ** 0.5
             miss = (bx - x.vx / speed) ** 2 + (by - x.vy / speed) ** 2 + (bz - x.vz / speed) ** 2
             return -coast_attitude_weight * (1.0 - u.T / t_max) * miss
@@ -394,8 +422,16 @@ class AscentFlightAdapter(GuidanceProblem):
     control_names = COMMAND_CONTROLS
     axial_basis = AXIAL_BASIS
 
-    def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float, density_scale: float = 1.0):
+    def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float, density_scale: float = 1.0,
+                 attitude: str = "quaternion"):
+        if attitude not in ATTITUDES:
+            raise ValueError(f"attitude must be one of {ATTITUDES}, not {attitude!r}")
         self.mission = mission
+        self.attitude = attitude
+        # the NLP's attitude controls, and the plan snapshot's columns (the commands are quaternions either way)
+        self.attitude_controls = THRUST_DIRECTION if attitude == "thrust-direction" else QUATERNION
+        self.control_names = ("T",) + self.attitude_controls
+        self._plane_normal = orbit_plane_axes(mission)[2]
         vehicle = mission.vehicle
         self.max_thrust = vehicle.max_thrust
         self.dry_mass, self.initial_mass = vehicle.stage_mass_bounds(0)
@@ -478,6 +514,8 @@ class AscentFlightAdapter(GuidanceProblem):
 
     def liftoff_controls(self) -> dict[str, float]:
         q = self._liftoff.quaternion
+        if self.attitude == "thrust-direction":
+            return {"T": self.max_thrust, **dict(zip(THRUST_DIRECTION, self.thrust_direction(q).tolist()))}
         return {"T": self.max_thrust, "qx": q[0], "qy": q[1], "qz": q[2], "qw": q[3]}
 
     def bound_first_controls(self, solver: Solver, phase: str, first: bool) -> None:
@@ -492,12 +530,14 @@ class AscentFlightAdapter(GuidanceProblem):
         """``previous`` on new phase times for a warm start: states from their polynomials, controls linear
         between their nodes (``shifted_guess(controls="linear")``: the control polynomials swing between
         nodes), the quaternions first made continuous (:func:`continuous_quaternions`) and the interpolated
-        ones renormalised (a chord of unit quaternions is shorter than 1)."""
-        guess = shifted_guess(continuous_quaternions(previous), self.solver.transcribed.mesh, times, names,
-                              controls="linear")
+        ones renormalised (a chord of unit quaternions is shorter than 1). Thrust directions need no continuity
+        step (one direction, one vector) and are renormalised the same way."""
+        attitude = self.attitude_controls
+        source = previous if self.attitude == "thrust-direction" else continuous_quaternions(previous)
+        guess = shifted_guess(source, self.solver.transcribed.mesh, times, names, controls="linear")
         for pg in guess.phases.values():
-            q = normalize(np.column_stack([pg.controls[c] for c in QUATERNION]))
-            pg.controls.update({c: q[:, i] for i, c in enumerate(QUATERNION)})
+            q = normalize(np.column_stack([pg.controls[c] for c in attitude]))
+            pg.controls.update({c: q[:, i] for i, c in enumerate(attitude)})
         return guess
 
     def warm_guess(self, previous: Solution, times) -> Guess:
@@ -521,9 +561,22 @@ class AscentFlightAdapter(GuidanceProblem):
     def node_commands(self, solution: Solution):
         times = np.concatenate([p.time for p in solution.phases])
         thrust = np.concatenate([p.controls["T"] for p in solution.phases])
-        quats = np.concatenate([np.column_stack([p.controls[c] for c in ("qx", "qy", "qz", "qw")])
-                                for p in solution.phases])
-        return times, thrust, quats
+        attitude = np.concatenate([np.column_stack([p.controls[c] for c in self.attitude_controls])
+                                   for p in solution.phases])
+        if self.attitude == "thrust-direction":
+            attitude = quaternions_from_thrust_directions(attitude, self._plane_normal)
+        return times, thrust, attitude
+
+    def attitude_guess(self, controls: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """``controls`` (a plan's, with quaternions) with the attitude in this adapter's NLP controls: the
+        quaternions renormalised, or body +X of each for thrust directions (the quaternions removed)."""
+        q = normalize(np.column_stack([np.asarray(controls[c], dtype=float) for c in QUATERNION]))
+        out = {k: v for k, v in controls.items() if k not in QUATERNION}
+        if self.attitude == "thrust-direction":
+            out.update(zip(THRUST_DIRECTION, rotate(q, (1.0, 0.0, 0.0)).T))
+        else:
+            out.update(zip(QUATERNION, q.T))
+        return out
 
     # -- prediction and cutoff -------------------------------------------------------------------------
     def derivative(self, t: float, x: np.ndarray, thrust: float, quaternion: np.ndarray) -> np.ndarray:

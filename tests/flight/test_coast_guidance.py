@@ -184,3 +184,40 @@ def test_drag_loss_against_an_independent_integration():
         x = np.concatenate([r, v, [17e3]])
         assert adapter.drag_loss(x) == pytest.approx(reference(x), rel=1e-2)
     assert adapter.drag_loss(x) > 1e3
+
+
+def test_the_thrust_direction_attitude_replaces_the_quaternion_in_every_nlp():
+    """``attitude="thrust-direction"`` (session 23): every phase of the three NLPs carries (T, ux, uy, uz) and the
+    row |u|² = 1 instead of the quaternion, its unit row and the roll row; the lift-off controls point body +X
+    where the App. D attitude does; the commands built from a plan are unit quaternions, sign-continuous, whose
+    body +X is the plan's u and whose body +Z lies in the launch plane. An unknown attitude is refused."""
+    from ps_guidance.models.attitude import rotation_matrix
+    from ps_guidance.problems.rea.ascent_model import orbit_plane_axes
+    adapter = AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig(attitude="thrust-direction"))
+    assert adapter.control_names == ("T", "ux", "uy", "uz")
+    for mode, solver in adapter.solvers.items():
+        for name, layout in solver.transcribed.layouts.items():
+            assert tuple(c for c in layout.control_names if c != "q_slack") == ("T", "ux", "uy", "uz"), (mode, name)
+            assert "unit thrust direction |u|^2 = 1" in layout.path_names
+            assert not any("quaternion" in row or "roll" in row for row in layout.path_names), (mode, name)
+    liftoff = adapter.liftoff_controls()
+    x_axis = rotation_matrix(launch_initial_state(REA_SINGLE_STAGE_GUIDANCE.launch_site,
+                                                  REA_SINGLE_STAGE_GUIDANCE.vehicle.planet).quaternion)[:, 0]
+    np.testing.assert_allclose([liftoff[c] for c in ("ux", "uy", "uz")], x_axis, atol=1e-15)
+
+    class _Phase:       # what node_commands reads of a plan's phase
+        def __init__(self, t, u):
+            self.time, self.controls = t, {"T": np.full(t.size, 1e6), "ux": u[:, 0], "uy": u[:, 1], "uz": u[:, 2]}
+
+    turn = np.radians(np.linspace(0.0, 80.0, 9))
+    up, east = x_axis, np.cross(orbit_plane_axes(REA_SINGLE_STAGE_GUIDANCE)[2], x_axis)
+    u = np.cos(turn)[:, None] * up + np.sin(turn)[:, None] * east
+    plan = type("Plan", (), {"phases": (_Phase(np.arange(5.0), u[:5]), _Phase(np.arange(5.0, 9.0), u[5:])),
+                             "runtime_parameters": {}})()
+    times, thrust, quats = adapter.node_commands(plan)
+    r = rotation_matrix(quats)
+    np.testing.assert_allclose(r[:, :, 0], u, atol=1e-14)
+    np.testing.assert_allclose(r[:, :, 2] @ orbit_plane_axes(REA_SINGLE_STAGE_GUIDANCE)[2], 0.0, atol=1e-14)
+    assert np.all(np.einsum("ij,ij->i", quats[1:], quats[:-1]) > 0.0) and times.size == 9
+    with pytest.raises(ValueError, match="attitude must be one of"):
+        AscentCoastGuidanceProblem(REA_SINGLE_STAGE_GUIDANCE, AscentCoastGuidanceConfig(attitude="euler"))

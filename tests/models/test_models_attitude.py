@@ -76,3 +76,53 @@ def test_multiply_composes_rotations():
 @pytest.mark.parametrize("q", RANDOM_Q[:3])
 def test_ros_thesis_conversions_are_inverse(q):
     np.testing.assert_allclose(att.thesis_from_ros(att.ros_from_thesis(q)), q)
+
+
+# -- the frame of a thrust direction (the guidance NLPs' attitude="thrust-direction") -----------------------
+PLANE_NORMAL = np.array([0.1, -0.8, 0.55]) / np.linalg.norm([0.1, -0.8, 0.55])
+
+
+def _directions(count=12, out_of_plane_deg=5.0):
+    """Unit directions near the plane of PLANE_NORMAL (up to ``out_of_plane_deg`` out of it)."""
+    e1 = np.cross(PLANE_NORMAL, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(PLANE_NORMAL, e1)
+    angles = np.linspace(0.0, 2.0 * math.pi, count, endpoint=False)
+    tilt = np.radians(out_of_plane_deg) * np.sin(3.0 * angles)
+    u = (np.cos(tilt)[:, None] * (np.cos(angles)[:, None] * e1 + np.sin(angles)[:, None] * e2)
+         + np.sin(tilt)[:, None] * PLANE_NORMAL)
+    return u
+
+
+def test_thrust_direction_frame_is_right_handed_with_z_in_the_plane():
+    """X = u, Z ⟂ n (body +Z in the launch plane), an orthonormal right-handed frame, and Y = -n for an
+    in-plane u: the frame the quaternion NLPs pin with fix_roll's row n·Z = 0."""
+    for u in _directions():
+        axes = att.thrust_direction_axes(*u, PLANE_NORMAL)
+        r = np.column_stack([axes.x, axes.y, axes.z])
+        np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-14)
+        assert np.linalg.det(r) == pytest.approx(1.0, abs=1e-14)
+        np.testing.assert_allclose(r[:, 0], u, atol=1e-15)
+        assert abs(float(r[:, 2] @ PLANE_NORMAL)) < 1e-15
+        np.testing.assert_allclose(axes.to_inertial(*axes.to_body(1.0, 2.0, 3.0)), (1.0, 2.0, 3.0), atol=1e-14)
+    in_plane = _directions(out_of_plane_deg=0.0)[0]
+    np.testing.assert_allclose(att.thrust_direction_axes(*in_plane, PLANE_NORMAL).y, -PLANE_NORMAL, atol=1e-15)
+
+
+def test_quaternions_of_thrust_directions_point_body_x_along_u_and_keep_their_signs():
+    u = _directions(40)
+    q = att.quaternions_from_thrust_directions(2.0 * u, PLANE_NORMAL)      # normalised first
+    r = att.rotation_matrix(q)
+    np.testing.assert_allclose(r[:, :, 0], u, atol=1e-14)
+    np.testing.assert_allclose(np.einsum("ij,j->i", r[:, :, 2], PLANE_NORMAL), 0.0, atol=1e-14)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-15)
+    assert np.all(np.einsum("ij,ij->i", q[1:], q[:-1]) > 0.0)        # the matrix branch's w >= 0 is undone
+
+
+def test_thrust_direction_frame_is_the_same_in_casadi():
+    u = ca.SX.sym("u", 3)
+    axes = att.thrust_direction_axes(u[0], u[1], u[2], PLANE_NORMAL)
+    f = ca.Function("axes", [u], [ca.vertcat(*axes.x, *axes.y, *axes.z)])
+    for value in _directions(5):
+        numeric = att.thrust_direction_axes(*value, PLANE_NORMAL)
+        np.testing.assert_allclose(np.ravel(f(value)), np.r_[numeric.x, numeric.y, numeric.z], atol=1e-15)

@@ -199,3 +199,22 @@ def test_two_stage_vehicle_tables_7_2_to_7_4():
     assert v.exhaust_velocity == pytest.approx(2941.995, abs=1e-3)
     assert REA_SINGLE_STAGE_GUIDANCE.vehicle.final_dry_mass == pytest.approx(3829.9)
     assert REA_TWO_STAGE.limits.max_dynamic_pressure == 15_000.0 and REA_TWO_STAGE.limits.max_sensed_acceleration_g == 4.0
+
+
+@pytest.mark.parametrize("aero", [SimplifiedAerodynamics(), TabularAerodynamics()], ids=["simplified", "tabular"])
+def test_eom_with_body_axes_equal_the_eom_with_their_quaternion(aero):
+    """flight_quantities of a thrust direction's frame (BodyAxes, the thrust-direction guidance NLPs) against
+    the same frame as a quaternion (quaternions_from_thrust_directions): every force to rounding. Plane normal:
+    the launch plane's (body +Z east at lift-off)."""
+    from ps_guidance.models import quaternions_from_thrust_directions, thrust_direction_axes
+    from ps_guidance.problems.rea.ascent_model import orbit_plane_axes
+    normal = orbit_plane_axes(REA_SINGLE_STAGE_GUIDANCE)[2]
+    r, v, m, thrust, q = climbing_state()
+    u = np.asarray(v) / np.linalg.norm(v) + [0.02, -0.03, 0.01]        # a few degrees off the velocity
+    u /= np.linalg.norm(u)
+    q_u = quaternions_from_thrust_directions(u, normal)[0]
+    kwargs = dict(planet=EARTH_REA, atmosphere=ATM, aerodynamics=aero)
+    by_quaternion = flight_quantities(tuple(r), tuple(v), m, thrust, tuple(q_u), **kwargs)
+    by_axes = flight_quantities(tuple(r), tuple(v), m, thrust, thrust_direction_axes(*u, normal), **kwargs)
+    for name in ("body_velocity", "thrust", "aerodynamic_force", "sensed_acceleration"):
+        np.testing.assert_allclose(getattr(by_axes, name), getattr(by_quaternion, name), rtol=1e-12, atol=1e-9)

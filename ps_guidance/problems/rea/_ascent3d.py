@@ -96,16 +96,20 @@ def _wind_at(x, wind):
     return (0.0, 0.0, 0.0) if wind is None else wind.components(x.rx, x.ry, x.rz)
 
 
-def ascent_flight_quantities(x, u, *, planet, atmosphere, aerodynamics, wind=None):
+def ascent_flight_quantities(x, u, *, planet, atmosphere, aerodynamics, wind=None, attitude=None):
     """Force-model quantities (q, sensed acceleration, ...) at one node of a 3-D ascent phase: ``x``/``u``
-    are the phase's state/control namespaces (rx..vz, m / T, qx..qw); ``wind`` see :func:`_wind_at`."""
-    return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
+    are the phase's state/control namespaces (rx..vz, m / T, qx..qw); ``wind`` see :func:`_wind_at`;
+    ``attitude``: the body frame when the controls carry no quaternion (a :class:`~ps_guidance.models.BodyAxes`)."""
+    attitude = (u.qx, u.qy, u.qz, u.qw) if attitude is None else attitude
+    return flight_quantities((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, attitude,
                              planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics, wind=_wind_at(x, wind))
 
 
-def ascent_rates(x, u, *, planet, atmosphere, aerodynamics, exhaust_velocity, wind=None) -> dict:
-    """Named derivatives of the Ch. 6 Cartesian equations of motion, for ``phase.dynamics``."""
-    rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, (u.qx, u.qy, u.qz, u.qw),
+def ascent_rates(x, u, *, planet, atmosphere, aerodynamics, exhaust_velocity, wind=None, attitude=None) -> dict:
+    """Named derivatives of the Ch. 6 Cartesian equations of motion, for ``phase.dynamics`` (``attitude``: see
+    :func:`ascent_flight_quantities`)."""
+    attitude = (u.qx, u.qy, u.qz, u.qw) if attitude is None else attitude
+    rates = translational_dynamics((x.rx, x.ry, x.rz), (x.vx, x.vy, x.vz), x.m, u.T, attitude,
                                    planet=planet, atmosphere=atmosphere, aerodynamics=aerodynamics,
                                    exhaust_velocity=exhaust_velocity, wind=_wind_at(x, wind))
     out = dict(zip(("rx", "ry", "rz"), rates.position_rate))

@@ -5,7 +5,7 @@ that flight code depends on a stable interface and not on the problem modules' i
 from __future__ import annotations
 
 from ._ascent3d import (CONTROLS, STATES, V_UNIT, add_roll_constraint, aero_model, ascent_flight_quantities,
-                        ascent_rates, smooth_atmosphere)
+                        ascent_rates, orbit_plane_axes, smooth_atmosphere)
 from ._nlp import NlpExtras, apply_extras, build_solver
 from .ascent_single_stage_coast import _add_orbit_insertion
 
@@ -17,4 +17,5 @@ def add_orbit_insertion(problem, mission, last: str) -> None:
 
 
 __all__ = ["CONTROLS", "NlpExtras", "STATES", "V_UNIT", "add_orbit_insertion", "add_roll_constraint", "aero_model",
-           "ascent_flight_quantities", "ascent_rates", "apply_extras", "build_solver", "smooth_atmosphere"]
+           "ascent_flight_quantities", "ascent_rates", "apply_extras", "build_solver", "orbit_plane_axes",
+           "smooth_atmosphere"]
