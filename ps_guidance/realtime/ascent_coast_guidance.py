@@ -166,6 +166,11 @@ class AscentCoastGuidanceConfig:
         flown in session 22 (near 0.1, burns 1 and 2 0.03): in replays they removed the pathological re-solves,
         timed they moved the misses only within the scatter, and the recovery instance, started from a
         one-iteration iterate, crawled with them (274 iterations against 6).
+    attitude : the NLPs' attitude controls (:func:`~.ascent_guidance.add_flight_phase`): "quaternion" (Rea's four
+        components with the unit and roll rows) or "thrust-direction" (u = body +X, |u|² = 1, the roll from the
+        launch plane; the commands are the same quaternions, built from u). Why: R(q)e_x is quadratic in q, and
+        the long q-bucket re-solves began with negative curvature on the near segment's quaternions (session
+        22); the thrust is linear in u. "quaternion" in this dataclass.
     """
 
     near_duration: float = 20.0

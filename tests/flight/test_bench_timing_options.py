@@ -62,6 +62,12 @@ def test_the_paired_variants_change_only_what_they_name(bench):
     plain = bench.VARIANTS["no minimum refinement"](case)
     assert dict(plain.guidance.warm_ipopt) == {**dict(case.guidance.warm_ipopt), "min_refinement_steps": 0}
     assert replace(plain.guidance, warm_ipopt=case.guidance.warm_ipopt) == case.guidance
+    direction = bench.VARIANTS["thrust-direction attitude"](case)
+    assert direction.guidance.attitude == "thrust-direction" and case.guidance.attitude == "quaternion"
+    assert replace(direction.guidance, attitude="quaternion") == case.guidance
+    assert bench.VARIANTS["quaternion attitude"](case) is case
     single_phase = case_named("ours-IV")
     with pytest.raises(ValueError, match="burn-coast-burn"):
         bench.VARIANTS["attitude Hessian shift"](single_phase)
+    with pytest.raises(ValueError, match="burn-coast-burn"):
+        bench.VARIANTS["thrust-direction attitude"](single_phase)
