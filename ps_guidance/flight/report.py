@@ -8,6 +8,8 @@ import numpy as np
 
 from ps_guidance.models import orbital_elements, trim_burn_mass_fraction
 
+from ps_guidance.realtime.types import CommandStatus
+
 from .simulator import FlightResult, status_counts
 
 REA_TABLES = {
@@ -61,6 +63,11 @@ class FlightReport:
     inclination_error_deg: float
     seed: int | None
     flight_wall_time_s: float
+    # where the path maxima were flown (truth integration steps), and the command status flown at the 4 g one:
+    # a timed flight's excursion is often a fallback or near-feasible plan, and timing does not repeat
+    max_q_time_s: float = math.nan
+    max_sensed_accel_time_s: float = math.nan
+    max_sensed_accel_status: str = ""
 
     def to_json(self) -> dict:
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
@@ -74,6 +81,7 @@ def report_of(result: FlightResult) -> FlightReport:
     altitude = float(np.linalg.norm(x[:3])) - planet.radius
     speed = float(np.linalg.norm(x[3:6]))
     fraction = float(x[6]) / vehicle.initial_mass
+    peak = int(np.argmax(result.sensed_acceleration_g))
     solves = [r for r in result.engine.records[1:] if r.solved]
     solve_times = np.array([r.solve_time_s for r in solves]) if solves else np.array([math.nan])
     walls = np.array([r.wall_time_s for r in solves]) if solves else np.array([math.nan])
@@ -98,7 +106,9 @@ def report_of(result: FlightResult) -> FlightReport:
         predicted_mass_fraction=float(pre.states[-1, m_index]) / vehicle.initial_mass,
         altitude_error_m=altitude - (target.radius - planet.radius), speed_error_m_s=speed - target.speed,
         inclination_error_deg=math.degrees(elements.inclination - target.inclination), seed=result.case.seed,
-        flight_wall_time_s=result.wall_time_s)
+        flight_wall_time_s=result.wall_time_s, max_q_time_s=float(result.times[int(np.argmax(result.dynamic_pressure))]),
+        max_sensed_accel_time_s=float(result.times[peak]),
+        max_sensed_accel_status=CommandStatus(int(result.command_status[peak])).name)
 
 
 def format_table(report: FlightReport, reference_fraction: float | None = None) -> str:
@@ -122,8 +132,9 @@ def format_table(report: FlightReport, reference_fraction: float | None = None) 
     lines.append("  ".join("-" * w for w in widths))
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows[1:]]
     lines.append("")
-    lines.append(f"max q along the flight {report.max_q_pa / 1e3:.3f} kPa (limit 15), max sensed acceleration "
-                 f"{report.max_sensed_accel_g:.3f} g (limit 4); end: {report.end_reason}")
+    lines.append(f"max q along the flight {report.max_q_pa / 1e3:.3f} kPa (limit 15) at {report.max_q_time_s:.1f} s, "
+                 f"max sensed acceleration {report.max_sensed_accel_g:.3f} g (limit 4) at "
+                 f"{report.max_sensed_accel_time_s:.1f} s ({report.max_sensed_accel_status}); end: {report.end_reason}")
     lines.append(f"errors: altitude {report.altitude_error_m:+.2f} m, speed {report.speed_error_m_s:+.3f} m/s, "
                  f"inclination {report.inclination_error_deg:+.6f} deg")
     if reference_fraction is not None:

@@ -183,6 +183,10 @@ def test_fly_command_prints_json(monkeypatch, capsys):
                 "solve_time_median_s", "solve_time_p99_s", "deadline_misses", "near_feasible_plans", "status_counts"):
         assert key in record
     assert record["cycles"] == 2
+    # where the maxima were flown, and under which command status (a timed excursion is traced from these)
+    assert 0.0 <= record["max_q_time_s"] <= record["final_time_s"]
+    assert 0.0 <= record["max_sensed_accel_time_s"] <= record["final_time_s"]
+    assert record["max_sensed_accel_status"] in {s.name for s in CommandStatus}
 
 
 @pytest.fixture(scope="module")
