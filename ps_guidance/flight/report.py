@@ -7,7 +7,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ps_guidance.models import orbital_elements, trim_burn_mass_fraction
-
 from ps_guidance.realtime.types import CommandStatus
 
 from .simulator import FlightResult, status_counts

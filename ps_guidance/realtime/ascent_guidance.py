@@ -52,6 +52,12 @@ THRUST_DIRECTION = ("ux", "uy", "uz")
 components; the body frame and the commanded quaternion follow from it and the launch plane
 (:func:`~ps_guidance.models.thrust_direction_axes`)."""
 ATTITUDES = ("quaternion", "thrust-direction")
+
+
+def _checked_attitude(attitude: str) -> str:
+    if attitude not in ATTITUDES:
+        raise ValueError(f"attitude must be one of {ATTITUDES}, not {attitude!r}")
+    return attitude
 SLACK = "q_slack"
 RELAXED_Q_ROW = "max dynamic pressure (relaxed by the slack)"
 AIR_DENSITY = "air_density_scale"
@@ -207,9 +213,7 @@ def add_flight_phase(problem: Problem, name: str, mission: AscentMission, *, t0,
     R(q)e_x is quadratic in q with an indefinite Hessian, and the warm re-solves whose Lagrangian Hessian
     had negative curvature all had it on the near segment's quaternions (session 22); in u the attitude block
     of ∇²L is 2λ·I from the unit row plus the aerodynamic terms."""
-    if attitude not in ATTITUDES:
-        raise ValueError(f"attitude must be one of {ATTITUDES}, not {attitude!r}")
-    direction = attitude == "thrust-direction"
+    direction = _checked_attitude(attitude) == "thrust-direction"
     normal = orbit_plane_axes(mission)[2]
     vehicle, planet = mission.vehicle, mission.vehicle.planet
     planned_air, model_aero = smooth_atmosphere(density_scale), aero_model(aero)
@@ -424,10 +428,8 @@ class AscentFlightAdapter(GuidanceProblem):
 
     def __init__(self, mission: AscentMission, aero: str, q_limit_fraction: float, density_scale: float = 1.0,
                  attitude: str = "quaternion"):
-        if attitude not in ATTITUDES:
-            raise ValueError(f"attitude must be one of {ATTITUDES}, not {attitude!r}")
         self.mission = mission
-        self.attitude = attitude
+        self.attitude = _checked_attitude(attitude)
         # the NLP's attitude controls, and the plan snapshot's columns (the commands are quaternions either way)
         self.attitude_controls = THRUST_DIRECTION if attitude == "thrust-direction" else QUATERNION
         self.control_names = ("T",) + self.attitude_controls
